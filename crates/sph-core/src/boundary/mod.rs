@@ -1,0 +1,5 @@
+//! Wall treatments.
+
+pub mod dynamic;
+
+pub use dynamic::DynamicBoundary;

@@ -1,0 +1,370 @@
+//! Assembling a simulation: particles, resources and the systems every model adds.
+
+use crate::components::*;
+use crate::diagnostics::{RunStatus, check_divergence};
+use crate::forces::body::{BodyForce, BodyForceModel, body_force};
+use crate::kernel::{Kernel, KernelKind};
+use crate::neighbours::NeighbourGrid;
+use crate::particles::{Particles, build_neighbours, gather, scatter};
+use crate::schedule::{Phase, Seq, SphSet};
+use crate::simulation::{SimClock, Simulation};
+use crate::timestep::{DtLimits, DtStats, StepCap, TimeStepControl, acoustic_limit, choose_dt, force_limit};
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{ScheduleConfigs, SingleThreadedExecutor};
+use bevy_ecs::system::ScheduleSystem;
+use std::collections::BTreeMap;
+
+/// Physical and numerical constants every model may read, derived once from the scene.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct FluidProperties {
+    /// Rest density `rho0` (kg/m^3).
+    pub rest_density: f64,
+    /// Reference speed of sound `c0` (m/s).
+    pub sound_speed: f64,
+    /// Particle spacing `dx` (m).
+    pub dx: f64,
+    /// Smoothing length `h` (m).
+    pub h: f64,
+    /// Spatial dimension.
+    pub dim: usize,
+}
+
+/// Gravitational acceleration `g` (m/s^2).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct Gravity<V: Vector>(pub V);
+
+/// An axis-aligned tank: the fluid region `min..max`; walls are built outside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tank<V: Vector> {
+    /// Inner lower corner.
+    pub min: V,
+    /// Inner upper corner.
+    pub max: V,
+    /// Whether the top (the last axis) has no wall.
+    pub open_top: bool,
+}
+
+/// Everything fixed before models are built.
+#[derive(Clone, Debug)]
+pub struct SimConfig<V: Vector> {
+    /// Particle spacing.
+    pub dx: f64,
+    /// Smoothing length.
+    pub h: f64,
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// Rest density.
+    pub rest_density: f64,
+    /// Speed of sound.
+    pub sound_speed: f64,
+    /// Gravity.
+    pub gravity: V,
+    /// Time-step rule.
+    pub time_step: TimeStepControl,
+    /// Nominal domain (min, max) for the neighbour grid, if known.
+    pub domain: Option<(V, V)>,
+    /// Tank the walls are built from, if any.
+    pub tank: Option<Tank<V>>,
+    /// Default interval of probes and outputs (s).
+    pub output_interval: f64,
+}
+
+/// A particle to spawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParticleInit<V: Vector> {
+    /// Position.
+    pub pos: V,
+    /// Velocity.
+    pub vel: V,
+}
+
+/// A component a particle carries, for `sph inspect` and bytes per particle.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ComponentRecord {
+    /// Type name.
+    pub name: String,
+    /// Size in bytes.
+    pub bytes: usize,
+    /// Carried by fluid particles.
+    pub fluid: bool,
+    /// Carried by wall particles.
+    pub wall: bool,
+}
+
+/// Default interval of probes and outputs that do not set their own (s).
+#[derive(Resource, Clone, Copy, Debug)]
+pub struct OutputInterval(pub f64);
+
+type Inserter = Box<dyn Fn(&mut EntityWorldMut) + Send + Sync>;
+
+/// Collects what the models of a scene contribute, then [`finish`](Self::finish)es into a
+/// [`Simulation`].
+pub struct SimBuilder<V: Vector> {
+    world: World,
+    schedules: [Schedule; 4],
+    seq: BTreeMap<SphSet, usize>,
+    config: SimConfig<V>,
+    fluid: Vec<ParticleInit<V>>,
+    walls: Vec<ParticleInit<V>>,
+    fluid_extra: Vec<Inserter>,
+    wall_extra: Vec<Inserter>,
+    components: Vec<ComponentRecord>,
+    stages: usize,
+    pressure_to_density: Option<Box<dyn Fn(f64) -> f64>>,
+    hydrostatic_level: Option<f64>,
+}
+
+fn record<C>(fluid: bool, wall: bool) -> ComponentRecord {
+    ComponentRecord {
+        name: crate::simulation::short_type_name(std::any::type_name::<C>()),
+        bytes: std::mem::size_of::<C>(),
+        fluid,
+        wall,
+    }
+}
+
+impl<V: Vector> SimBuilder<V> {
+    /// A builder with the core systems (gather, neighbours, time step, diagnostics, scatter).
+    pub fn new(config: SimConfig<V>) -> Self {
+        let mut world = World::new();
+        let schedules = [Phase::Begin, Phase::Evaluate, Phase::Integrate, Phase::End].map(|phase| {
+            let mut s = Schedule::new(phase);
+            s.set_executor(SingleThreadedExecutor::new());
+            let sets: Vec<SphSet> = SphSet::ALL.into_iter().filter(|set| set.phase() == phase).collect();
+            for w in sets.windows(2) {
+                s.configure_sets(w[1].after(w[0]));
+            }
+            s
+        });
+        world.insert_resource(FluidProperties {
+            rest_density: config.rest_density,
+            sound_speed: config.sound_speed,
+            dx: config.dx,
+            h: config.h,
+            dim: V::DIM,
+        });
+        world.insert_resource(Gravity(config.gravity));
+        world.insert_resource(config.time_step);
+        world.insert_resource(OutputInterval(config.output_interval));
+        world.insert_resource(Particles::<V>::default());
+        world.insert_resource(NeighbourGrid::<V>::new(config.kernel.support() * config.h, config.domain));
+        world.insert_resource(SimClock::default());
+        world.insert_resource(DtLimits::default());
+        world.insert_resource(DtStats::default());
+        world.insert_resource(StepCap::default());
+        world.insert_resource(RunStatus::default());
+        crate::with_kernel!(config.kernel, K => world.insert_resource(Kernel::<K>::new(config.h, V::DIM)));
+        let components = vec![
+            record::<Position<V>>(true, true),
+            record::<Velocity<V>>(true, true),
+            record::<Mass>(true, true),
+            record::<Density>(true, true),
+            record::<Pressure>(true, true),
+            record::<ParticleId>(true, true),
+            record::<Slot>(true, true),
+            record::<Acceleration<V>>(true, false),
+        ];
+        let mut b = SimBuilder {
+            world,
+            schedules,
+            seq: BTreeMap::new(),
+            config,
+            fluid: Vec::new(),
+            walls: Vec::new(),
+            fluid_extra: Vec::new(),
+            wall_extra: Vec::new(),
+            components,
+            stages: 1,
+            pressure_to_density: None,
+            hydrostatic_level: None,
+        };
+        b.add_systems(SphSet::Gather, gather::<V>);
+        b.add_systems(SphSet::TimeStep, (acoustic_limit::<V>, force_limit::<V>));
+        b.add_systems(SphSet::ChooseDt, choose_dt);
+        b.add_systems(SphSet::Neighbours, build_neighbours::<V>);
+        b.add_systems(SphSet::Diagnostics, check_divergence::<V>);
+        b.add_systems(SphSet::Scatter, scatter::<V>.run_if(crate::diagnostics::healthy));
+        if b.config.gravity != V::ZERO {
+            let g = b.config.gravity;
+            b.add_body_force(crate::forces::gravity::GravityForce(g));
+        }
+        b
+    }
+
+    /// The configuration the builder was made with.
+    pub fn config(&self) -> &SimConfig<V> {
+        &self.config
+    }
+
+    /// The kernel every pair system must use; dispatch on it with
+    /// [`with_kernel!`](crate::with_kernel).
+    pub fn kernel(&self) -> KernelKind {
+        self.config.kernel
+    }
+
+    /// The world, for resources a model needs at build time.
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// Inserts a resource.
+    pub fn insert_resource<R: Resource>(&mut self, r: R) -> &mut Self {
+        self.world.insert_resource(r);
+        self
+    }
+
+    /// Adds systems to `set`; they run after every system added to `set` before them.
+    pub fn add_systems<M>(&mut self, set: SphSet, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) -> &mut Self {
+        let k = self.seq.entry(set).or_insert(0);
+        let this = Seq(set, *k);
+        *k += 1;
+        let schedule = &mut self.schedules[phase_index(set.phase())];
+        schedule.configure_sets(this.in_set(set));
+        if this.1 > 0 {
+            schedule.configure_sets(this.after(Seq(set, this.1 - 1)));
+        }
+        let configs: ScheduleConfigs<ScheduleSystem> = systems.into_configs();
+        schedule.add_systems(configs.in_set(this));
+        self
+    }
+
+    /// Adds a body force `a(x, v)` acting on every fluid particle.
+    pub fn add_body_force<F: BodyForce<V>>(&mut self, force: F) -> &mut Self {
+        self.world.insert_resource(BodyForceModel(force));
+        self.add_systems(SphSet::Forces, body_force::<V, F>)
+    }
+
+    /// Attaches component `c` to every fluid particle.
+    pub fn fluid_component<C: Component + Clone>(&mut self, c: C) -> &mut Self {
+        self.components.push(record::<C>(true, false));
+        self.fluid_extra.push(Box::new(move |e| {
+            e.insert(c.clone());
+        }));
+        self
+    }
+
+    /// Attaches component `c` to every wall particle.
+    pub fn wall_component<C: Component + Clone>(&mut self, c: C) -> &mut Self {
+        self.components.push(record::<C>(false, true));
+        self.wall_extra.push(Box::new(move |e| {
+            e.insert(c.clone());
+        }));
+        self
+    }
+
+    /// Gives every particle a [`DensityRate`] and the arrays a `drho` column.
+    pub fn use_density_rate(&mut self) -> &mut Self {
+        self.world.resource_mut::<Particles<V>>().density_rate = true;
+        self.fluid_component(DensityRate(0.0));
+        self.wall_component(DensityRate(0.0))
+    }
+
+    /// Whether a model asked for [`DensityRate`].
+    pub fn has_density_rate(&self) -> bool {
+        self.world.resource::<Particles<V>>().density_rate
+    }
+
+    /// Number of force evaluations per step the integrator needs.
+    pub fn set_stages(&mut self, stages: usize) -> &mut Self {
+        self.stages = stages.max(1);
+        self
+    }
+
+    /// The tank walls are built from.
+    pub fn tank(&self) -> Option<Tank<V>> {
+        self.config.tank
+    }
+
+    /// Adds fluid particles.
+    pub fn add_fluid(&mut self, particles: impl IntoIterator<Item = ParticleInit<V>>) -> &mut Self {
+        self.fluid.extend(particles);
+        self
+    }
+
+    /// Adds wall particles.
+    pub fn add_walls(&mut self, particles: impl IntoIterator<Item = ParticleInit<V>>) -> &mut Self {
+        self.walls.extend(particles);
+        self
+    }
+
+    /// Number of fluid particles added so far.
+    pub fn fluid_count(&self) -> usize {
+        self.fluid.len()
+    }
+
+    /// The equation of state, inverted: density for a pressure. Used for the hydrostatic
+    /// initial state.
+    pub fn set_pressure_to_density(&mut self, f: impl Fn(f64) -> f64 + 'static) -> &mut Self {
+        self.pressure_to_density = Some(Box::new(f));
+        self
+    }
+
+    /// Starts particles at hydrostatic density below a free surface at height `level`
+    /// (measured against gravity): `P = rho0 |g| (level - height)`, `rho = EOS^-1(P)`.
+    pub fn set_hydrostatic_level(&mut self, level: f64) -> &mut Self {
+        self.hydrostatic_level = Some(level);
+        self
+    }
+
+    /// Components per particle so far.
+    pub fn components(&self) -> &[ComponentRecord] {
+        &self.components
+    }
+
+    /// Spawns the particles and returns the simulation.
+    pub fn finish(mut self) -> Simulation<V> {
+        let rho0 = self.config.rest_density;
+        let mass = rho0 * self.config.dx.powi(V::DIM as i32);
+        let g = self.config.gravity;
+        let g_len = g.length();
+        let density = |x: V| -> f64 {
+            match (&self.pressure_to_density, self.hydrostatic_level, g_len > 0.0) {
+                (Some(inv), Some(level), true) => {
+                    let height = -x.dot(g) / g_len;
+                    inv(rho0 * g_len * (level - height).max(0.0))
+                }
+                _ => rho0,
+            }
+        };
+        let mut id = 0u32;
+        let fluid = std::mem::take(&mut self.fluid);
+        let walls = std::mem::take(&mut self.walls);
+        for (list, is_fluid) in [(&fluid, true), (&walls, false)] {
+            for p in list {
+                let rho = density(p.pos);
+                let mut e = self.world.spawn((
+                    Position(p.pos),
+                    Velocity(p.vel),
+                    Mass(mass),
+                    Density(rho),
+                    Pressure(0.0),
+                    ParticleId(id),
+                    Slot(u32::MAX),
+                ));
+                id += 1;
+                if is_fluid {
+                    e.insert((Fluid, Acceleration(V::ZERO)));
+                    for f in &self.fluid_extra {
+                        f(&mut e);
+                    }
+                } else {
+                    e.insert(Wall);
+                    for f in &self.wall_extra {
+                        f(&mut e);
+                    }
+                }
+            }
+        }
+        Simulation::new(self.world, self.schedules, self.stages, self.components)
+    }
+}
+
+pub(crate) fn phase_index(phase: Phase) -> usize {
+    match phase {
+        Phase::Begin => 0,
+        Phase::Evaluate => 1,
+        Phase::Integrate => 2,
+        Phase::End => 3,
+    }
+}

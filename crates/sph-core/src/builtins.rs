@@ -1,0 +1,26 @@
+//! Registration of the built-in models, through the same API user crates call.
+
+use crate::model::Registry;
+
+/// Registers every model of `sph-core`.
+pub fn register(r: &mut Registry) {
+    use crate::boundary::DynamicBoundary;
+    use crate::density::{ContinuityDensity, SummationDensity};
+    use crate::eos::Tait;
+    use crate::forces::{ArtificialViscosity, LaminarViscosity, PressureGradient};
+    use crate::integrate::{ExplicitEuler, Leapfrog, Symplectic};
+    use crate::probes::{FrontProbe, KineticEnergyProbe, PointPressureProbe};
+    r.register::<SummationDensity>()
+        .register::<ContinuityDensity>()
+        .register::<Tait>()
+        .register::<PressureGradient>()
+        .register::<ArtificialViscosity>()
+        .register::<LaminarViscosity>()
+        .register::<DynamicBoundary>()
+        .register::<ExplicitEuler>()
+        .register::<Leapfrog>()
+        .register::<Symplectic>()
+        .register::<FrontProbe>()
+        .register::<KineticEnergyProbe>()
+        .register::<PointPressureProbe>();
+}

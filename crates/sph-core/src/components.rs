@@ -1,0 +1,65 @@
+//! Particle components: plain data on entities.
+//!
+//! A particle carries only what the scene's models need: every particle has a
+//! [`Position`], [`Velocity`], [`Mass`], [`Density`], [`Pressure`], a [`ParticleId`] and a
+//! [`Slot`]; fluid particles add [`Acceleration`]; continuity density adds [`DensityRate`].
+//! Models may add their own components through
+//! [`SimBuilder::fluid_component`](crate::builder::SimBuilder::fluid_component).
+
+use crate::vector::Vector;
+use bevy_ecs::component::Component;
+
+/// Position `x` (m).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Position<V: Vector>(pub V);
+
+/// Velocity `v` (m/s).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Velocity<V: Vector>(pub V);
+
+/// Acceleration `dv/dt` (m/s^2) from the last force evaluation.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Acceleration<V: Vector>(pub V);
+
+/// Mass `m` (kg in 3D, kg/m in 2D).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Mass(pub f64);
+
+/// Density `rho` (kg/m^3).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Density(pub f64);
+
+/// Density rate `d rho / dt` of the continuity equation.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct DensityRate(pub f64);
+
+/// Pressure `P` (Pa).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Pressure(pub f64);
+
+/// A stable particle number, unique in a run and unchanged by sorting.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ParticleId(pub u32);
+
+/// Index of the particle in the contiguous [`Particles`](crate::particles::Particles)
+/// arrays of the next step; rewritten every step so that the arrays stay sorted by cell.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Slot(pub u32);
+
+/// Marks a fluid particle: it moves under the forces.
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct Fluid;
+
+/// Marks a wall particle: it takes part in density and pressure but is moved, if at all,
+/// by its boundary model, not by the forces.
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct Wall;
+
+/// Whether a particle is fluid or wall (for outputs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParticleKind {
+    /// A fluid particle.
+    Fluid = 0,
+    /// A wall particle.
+    Wall = 1,
+}

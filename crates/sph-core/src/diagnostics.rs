@@ -1,0 +1,99 @@
+//! Divergence detection after every step: a run that goes unstable stops with the step,
+//! time, particle and quantity that went wrong.
+//!
+//! A fluid particle diverges when its position, velocity or density is not finite, when
+//! `|v| > c0` (the weakly compressible assumption, Mach < 0.1, is then lost by far), or when
+//! `rho / rho0` leaves `[0.5, 2]`. Wall particles are checked for their density.
+
+use crate::builder::FluidProperties;
+use crate::particles::Particles;
+use crate::simulation::SimClock;
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+
+/// Smallest and largest accepted `rho / rho0`.
+pub const DENSITY_RATIO_RANGE: (f64, f64) = (0.5, 2.0);
+
+/// Where and why a run diverged.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "diverged at step {step} (t = {time:.6} s): {kind} particle {particle} at {position:?}: {quantity} = {value:.6e}, accepted {accepted}"
+)]
+pub struct Divergence {
+    /// Step at whose end the check failed.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// The particle's stable id.
+    pub particle: u32,
+    /// "fluid" or "wall".
+    pub kind: &'static str,
+    /// Its position (padded to 3D).
+    pub position: [f64; 3],
+    /// The quantity that went wrong.
+    pub quantity: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The accepted range.
+    pub accepted: String,
+}
+
+/// `None` while the run is healthy.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct RunStatus {
+    /// The first divergence found.
+    pub diverged: Option<Divergence>,
+}
+
+/// Run condition: no divergence so far.
+pub fn healthy(status: Res<RunStatus>) -> bool {
+    status.diverged.is_none()
+}
+
+/// Checks every particle; records the first failing one (lowest index, so the report does
+/// not depend on the thread count).
+pub fn check_divergence<V: Vector>(
+    parts: Res<Particles<V>>,
+    props: Res<FluidProperties>,
+    clock: Res<SimClock>,
+    mut status: ResMut<RunStatus>,
+) {
+    if status.diverged.is_some() {
+        return;
+    }
+    let (lo, hi) = DENSITY_RATIO_RANGE;
+    let c0 = props.sound_speed;
+    let rho0 = props.rest_density;
+    let check = |i: usize| -> Option<(&'static str, f64, String)> {
+        let ratio = parts.rho[i] / rho0;
+        if i < parts.n_fluid {
+            let x = parts.pos[i];
+            if !x.is_finite() {
+                return Some(("position", f64::NAN, "finite".into()));
+            }
+            let speed = parts.vel[i].length();
+            if !speed.is_finite() || speed > c0 {
+                return Some(("speed |v|", speed, format!("|v| <= c0 = {c0}")));
+            }
+        }
+        if !(lo..=hi).contains(&ratio) {
+            return Some(("density ratio rho/rho0", ratio, format!("{lo} <= rho/rho0 <= {hi}")));
+        }
+        None
+    };
+    let found = (0..parts.len()).into_par_iter().find_first(|&i| check(i).is_some());
+    if let Some(i) = found {
+        let (quantity, value, accepted) = check(i).expect("found above");
+        status.diverged = Some(Divergence {
+            step: clock.step,
+            time: clock.time,
+            particle: parts.id[i],
+            kind: if i < parts.n_fluid { "fluid" } else { "wall" },
+            position: parts.pos[i].to_array3(),
+            quantity,
+            value,
+            accepted,
+        });
+    }
+}

@@ -1,0 +1,85 @@
+//! Tait equation of state `P = B ((rho / rho0)^gamma - 1)`, `B = c0^2 rho0 / gamma`
+//! (Batchelor 1967; Monaghan 1994, J. Comput. Phys. 110, 399).
+
+use crate::builder::SimBuilder;
+use crate::model::{BuildError, Model, ParamError, Slot};
+use crate::particles::Particles;
+use crate::schedule::SphSet;
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The Tait equation of state; `c0` and `rho0` come from the fluid.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tait {
+    /// Exponent `gamma` (7 for water).
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+}
+
+fn default_gamma() -> f64 {
+    7.0
+}
+
+impl Default for Tait {
+    fn default() -> Self {
+        Tait { gamma: default_gamma() }
+    }
+}
+
+/// Resolved Tait constants.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct TaitEos {
+    /// Stiffness `B = c0^2 rho0 / gamma` (Pa).
+    pub b: f64,
+    /// Rest density.
+    pub rho0: f64,
+    /// Exponent.
+    pub gamma: f64,
+}
+
+impl TaitEos {
+    /// `P(rho)`.
+    #[inline(always)]
+    pub fn pressure(&self, rho: f64) -> f64 {
+        let ratio = rho / self.rho0;
+        let pow = if self.gamma == 7.0 { ratio.powi(7) } else { ratio.powf(self.gamma) };
+        self.b * (pow - 1.0)
+    }
+
+    /// `rho(P)`, the inverse.
+    pub fn density(&self, p: f64) -> f64 {
+        self.rho0 * (1.0 + p / self.b).powf(1.0 / self.gamma)
+    }
+}
+
+impl Model for Tait {
+    const NAME: &'static str = "Tait";
+    const SLOT: Slot = Slot::EquationOfState;
+    fn validate(&self) -> Result<(), ParamError> {
+        ParamError::check_range("gamma", self.gamma, 1.0, 10.0)
+    }
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        let cfg = b.config();
+        let eos = TaitEos {
+            b: cfg.sound_speed * cfg.sound_speed * cfg.rest_density / self.gamma,
+            rho0: cfg.rest_density,
+            gamma: self.gamma,
+        };
+        b.insert_resource(eos);
+        b.set_pressure_to_density(move |p| eos.density(p));
+        b.add_systems(SphSet::EquationOfState, tait_pressure::<V>);
+        Ok(())
+    }
+}
+
+/// Pressure of every particle from its density.
+pub fn tait_pressure<V: Vector>(mut parts: ResMut<Particles<V>>, eos: Res<TaitEos>) {
+    let p = &mut *parts;
+    p.p.par_iter_mut()
+        .zip(p.rho.par_iter())
+        .with_min_len(1024)
+        .for_each(|(p, rho)| *p = eos.pressure(*rho));
+}

@@ -1,0 +1,44 @@
+//! Explicit (forward) Euler: `x += dt v`, `v += dt a`, `rho += dt D`. First order; kept as
+//! the cheapest reference.
+
+use crate::builder::SimBuilder;
+use crate::model::{BuildError, Model, Slot};
+use crate::particles::Particles;
+use crate::schedule::SphSet;
+use crate::simulation::SimClock;
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Explicit Euler, one force evaluation per step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ExplicitEuler;
+
+impl Model for ExplicitEuler {
+    const NAME: &'static str = "Euler";
+    const SLOT: Slot = Slot::Integrator;
+    const HAS_PARAMS: bool = false;
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        b.set_stages(1);
+        b.add_systems(SphSet::Integrate, euler_update::<V>);
+        Ok(())
+    }
+}
+
+/// One explicit Euler update with the rates of the evaluation just done.
+pub fn euler_update<V: Vector>(mut parts: ResMut<Particles<V>>, clock: Res<SimClock>) {
+    let dt = clock.dt;
+    let p = &mut *parts;
+    let nf = p.n_fluid;
+    p.pos[..nf]
+        .par_iter_mut()
+        .zip(p.vel[..nf].par_iter_mut())
+        .zip(p.acc.par_iter())
+        .with_min_len(1024)
+        .for_each(|((x, v), a)| {
+            *x += *v * dt;
+            *v += *a * dt;
+        });
+    p.rho.par_iter_mut().zip(p.drho.par_iter()).for_each(|(r, d)| *r += d * dt);
+}

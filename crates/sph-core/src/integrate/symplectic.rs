@@ -1,0 +1,98 @@
+//! Symplectic position-Verlet scheme of DualSPHysics (Leimkuhler et al. 1996; Dominguez et
+//! al. 2022, Comput. Part. Mech. 9, 867), two force evaluations per step:
+//!
+//! predictor: `x' = x + dt/2 v`, `v' = v + dt/2 a(t)`, `rho' = rho + dt/2 D(t)`;
+//! evaluate at the half step;
+//! corrector: `v(t+dt) = v + dt a'`, `x(t+dt) = x + dt/2 (v + v(t+dt))`,
+//! `rho(t+dt) = rho (2 - eps) / (2 + eps)` with `eps = -D' dt / rho'`.
+
+use crate::builder::SimBuilder;
+use crate::model::{BuildError, Model, Slot};
+use crate::particles::Particles;
+use crate::schedule::SphSet;
+use crate::simulation::SimClock;
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The symplectic scheme.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Symplectic;
+
+/// The state at the start of the step.
+#[derive(Resource, Debug)]
+pub struct SymplecticState<V: Vector> {
+    pos: Vec<V>,
+    vel: Vec<V>,
+    rho: Vec<f64>,
+}
+
+impl<V: Vector> Default for SymplecticState<V> {
+    fn default() -> Self {
+        SymplecticState { pos: Vec::new(), vel: Vec::new(), rho: Vec::new() }
+    }
+}
+
+impl Model for Symplectic {
+    const NAME: &'static str = "Symplectic";
+    const SLOT: Slot = Slot::Integrator;
+    const HAS_PARAMS: bool = false;
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        b.set_stages(2);
+        b.insert_resource(SymplecticState::<V>::default());
+        b.add_systems(SphSet::Integrate, symplectic_update::<V>);
+        Ok(())
+    }
+}
+
+/// Predictor at stage 0, corrector at stage 1.
+pub fn symplectic_update<V: Vector>(
+    mut parts: ResMut<Particles<V>>,
+    mut state: ResMut<SymplecticState<V>>,
+    clock: Res<SimClock>,
+) {
+    let dt = clock.dt;
+    let half = 0.5 * dt;
+    let p = &mut *parts;
+    let s = &mut *state;
+    let nf = p.n_fluid;
+    if clock.stage == 0 {
+        s.pos.clear();
+        s.pos.extend_from_slice(&p.pos[..nf]);
+        s.vel.clear();
+        s.vel.extend_from_slice(&p.vel[..nf]);
+        s.rho.clear();
+        if p.density_rate {
+            s.rho.extend_from_slice(&p.rho);
+        }
+        p.pos[..nf]
+            .par_iter_mut()
+            .zip(p.vel[..nf].par_iter_mut())
+            .zip(p.acc.par_iter())
+            .with_min_len(1024)
+            .for_each(|((x, v), a)| {
+                *x += *v * half;
+                *v += *a * half;
+            });
+        p.rho.par_iter_mut().zip(p.drho.par_iter()).for_each(|(r, d)| *r += d * half);
+    } else {
+        p.pos[..nf]
+            .par_iter_mut()
+            .zip(p.vel[..nf].par_iter_mut())
+            .zip(p.acc.par_iter().zip(s.pos.par_iter().zip(s.vel.par_iter())))
+            .with_min_len(1024)
+            .for_each(|((x, v), (a, (x0, v0)))| {
+                let v1 = *v0 + *a * dt;
+                *x = *x0 + (*v0 + v1) * half;
+                *v = v1;
+            });
+        p.rho
+            .par_iter_mut()
+            .zip(p.drho.par_iter().zip(s.rho.par_iter()))
+            .for_each(|(r, (d, r0))| {
+                let eps = -d / *r * dt;
+                *r = r0 * (2.0 - eps) / (2.0 + eps);
+            });
+    }
+}

@@ -1,0 +1,172 @@
+//! Smoothing kernels `W(r, h) = sigma_d / h^d f(q)`, `q = r / h`.
+//!
+//! Each kernel is a [`KernelShape`] (the dimensionless `f(q)`, its derivative and the
+//! normalisation `sigma_d` that makes `integral of W dV = 1` in `d` dimensions) wrapped in a
+//! [`Kernel`] that holds the smoothing length. Pair loops are generic over the shape, so the
+//! choice of kernel is dispatched once per system call ([`with_kernel!`](crate::with_kernel)),
+//! never once per pair.
+
+mod cubic_spline;
+mod quintic_spline;
+mod wendland_c2;
+mod wendland_c4;
+
+pub use cubic_spline::CubicSpline;
+pub use quintic_spline::QuinticSpline;
+pub use wendland_c2::WendlandC2;
+pub use wendland_c4::WendlandC4;
+
+use crate::vector::Vector;
+use bevy_ecs::resource::Resource;
+use serde::{Deserialize, Serialize};
+use std::marker::PhantomData;
+
+/// The dimensionless profile of a kernel.
+pub trait KernelShape: Copy + Send + Sync + Default + 'static {
+    /// Name used in scenes and reports.
+    const NAME: &'static str;
+    /// Support radius in units of `h`: `W = 0` for `q >= SUPPORT`.
+    const SUPPORT: f64;
+    /// Normalisation `sigma_d` in `dim` dimensions (2 or 3).
+    fn sigma(dim: usize) -> f64;
+    /// The profile `f(q)` for `0 <= q < SUPPORT`.
+    fn f(q: f64) -> f64;
+    /// Its derivative `df/dq` for `0 <= q < SUPPORT`.
+    fn df(q: f64) -> f64;
+}
+
+/// A kernel of a given shape and smoothing length in a given dimension.
+#[derive(Resource, Clone, Copy, Debug)]
+pub struct Kernel<S: KernelShape> {
+    h: f64,
+    inv_h: f64,
+    radius: f64,
+    norm: f64,
+    grad_norm: f64,
+    _shape: PhantomData<S>,
+}
+
+impl<S: KernelShape> Kernel<S> {
+    /// A kernel with smoothing length `h` in `dim` dimensions.
+    pub fn new(h: f64, dim: usize) -> Self {
+        let norm = S::sigma(dim) / h.powi(dim as i32);
+        Self {
+            h,
+            inv_h: 1.0 / h,
+            radius: S::SUPPORT * h,
+            norm,
+            grad_norm: norm / h,
+            _shape: PhantomData,
+        }
+    }
+
+    /// Smoothing length `h`.
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    /// Support radius `SUPPORT * h`: particles further apart do not interact.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// `W(r)`.
+    #[inline(always)]
+    pub fn w(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        if q < S::SUPPORT {
+            self.norm * S::f(q)
+        } else {
+            0.0
+        }
+    }
+
+    /// `dW/dr (r)`.
+    #[inline(always)]
+    pub fn dw_dr(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        if q < S::SUPPORT {
+            self.grad_norm * S::df(q)
+        } else {
+            0.0
+        }
+    }
+
+    /// `grad_a W_ab = (r_ab / r) dW/dr` with `r_ab = x_a - x_b`; zero for coincident points.
+    #[inline(always)]
+    pub fn grad_w<V: Vector>(&self, r_ab: V, r: f64) -> V {
+        if r > 0.0 {
+            r_ab * (self.dw_dr(r) / r)
+        } else {
+            V::ZERO
+        }
+    }
+}
+
+/// The kernels a scene can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum KernelKind {
+    /// Cubic B-spline M4 (Monaghan & Lattanzio 1985), support 2h.
+    CubicSpline,
+    /// Wendland C2 (Wendland 1995; Dehnen & Aly 2012), support 2h.
+    #[default]
+    WendlandC2,
+    /// Wendland C4, support 2h.
+    WendlandC4,
+    /// Quintic spline M6 (Morris 1996), support 3h.
+    QuinticSpline,
+}
+
+impl KernelKind {
+    /// Every kernel, for tests and sweeps.
+    pub const ALL: [KernelKind; 4] = [
+        KernelKind::CubicSpline,
+        KernelKind::WendlandC2,
+        KernelKind::WendlandC4,
+        KernelKind::QuinticSpline,
+    ];
+
+    /// Support radius in units of h.
+    pub fn support(self) -> f64 {
+        crate::with_kernel!(self, K => K::SUPPORT)
+    }
+
+    /// The name used in scenes.
+    pub fn name(self) -> &'static str {
+        crate::with_kernel!(self, K => K::NAME)
+    }
+}
+
+/// Runs `$body` with `$K` bound to the kernel shape type that `$kind` names.
+///
+/// ```
+/// use sph_core::kernel::{KernelKind, KernelShape};
+/// let support = sph_core::with_kernel!(KernelKind::QuinticSpline, K => K::SUPPORT);
+/// assert_eq!(support, 3.0);
+/// ```
+#[macro_export]
+macro_rules! with_kernel {
+    ($kind:expr, $K:ident => $body:expr) => {
+        match $kind {
+            $crate::kernel::KernelKind::CubicSpline => {
+                type $K = $crate::kernel::CubicSpline;
+                $body
+            }
+            $crate::kernel::KernelKind::WendlandC2 => {
+                type $K = $crate::kernel::WendlandC2;
+                $body
+            }
+            $crate::kernel::KernelKind::WendlandC4 => {
+                type $K = $crate::kernel::WendlandC4;
+                $body
+            }
+            $crate::kernel::KernelKind::QuinticSpline => {
+                type $K = $crate::kernel::QuinticSpline;
+                $body
+            }
+        }
+    };
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,48 @@
+//! # sph-core
+//!
+//! Weakly compressible SPH on bevy_ecs. Particles are entities with plain-data components
+//! ([`components`]); density, equation of state, walls, forces and time integration are
+//! systems in ordered sets ([`schedule`]) added by models ([`model`]), built-in or
+//! user-written alike. Pair loops run in parallel (rayon) over contiguous, cell-sorted arrays
+//! ([`particles`]) found with a uniform cell grid ([`neighbours`]). This crate knows nothing of
+//! files or scene formats.
+
+pub mod boundary;
+pub mod builder;
+mod builtins;
+pub mod components;
+pub mod density;
+pub mod diagnostics;
+pub mod eos;
+pub mod forces;
+pub mod integrate;
+pub mod kernel;
+pub mod model;
+pub mod neighbours;
+pub mod particles;
+pub mod probes;
+pub mod schedule;
+pub mod simulation;
+pub mod timestep;
+pub mod vector;
+
+/// The names most models and users need.
+pub mod prelude {
+    pub use crate::boundary::DynamicBoundary;
+    pub use crate::builder::{FluidProperties, Gravity, ParticleInit, SimBuilder, SimConfig, Tank};
+    pub use crate::components::*;
+    pub use crate::density::{ContinuityDensity, DensityDiffusion, SummationDensity};
+    pub use crate::diagnostics::Divergence;
+    pub use crate::eos::{Tait, TaitEos};
+    pub use crate::forces::{ArtificialViscosity, BodyForce, LaminarViscosity, PressureGradient};
+    pub use crate::integrate::{ExplicitEuler, Leapfrog, Symplectic};
+    pub use crate::kernel::{Kernel, KernelKind, KernelShape};
+    pub use crate::model::{BuildError, Model, ModelEntry, ParamError, Registry, Slot};
+    pub use crate::neighbours::NeighbourGrid;
+    pub use crate::particles::Particles;
+    pub use crate::probes::{FrontProbe, KineticEnergyProbe, PointPressureProbe, ProbeLog};
+    pub use crate::schedule::{Phase, SphSet};
+    pub use crate::simulation::{SimClock, Simulation};
+    pub use crate::timestep::TimeStepControl;
+    pub use crate::vector::Vector;
+}

@@ -1,0 +1,304 @@
+//! Neighbour search on a uniform cell grid, rebuilt at every force evaluation.
+//!
+//! Cells have the size of the kernel support (or larger when the particle cloud is so spread
+//! out that the cell count would exceed a cap), so every neighbour of a particle lies in its
+//! own cell or an adjacent one. The grid covers the bounding box of the particles clipped to
+//! the nominal domain; particles outside are clamped into the border cells. Clamping is
+//! 1-Lipschitz in every coordinate, so two particles closer than the support stay in the same
+//! or adjacent cells: nothing is dropped, far-away particles only cost extra distance checks,
+//! and [`NeighbourGrid::outside`] counts them.
+//!
+//! Each particle visits its neighbours in a fixed order (cell by cell, then by index), so sums
+//! over neighbours are bit-identical for any number of threads.
+
+use crate::vector::Vector;
+use bevy_ecs::resource::Resource;
+
+/// A cell grid over a set of positions, built by a counting sort of particle indices.
+#[derive(Resource, Debug, Clone)]
+pub struct NeighbourGrid<V: Vector> {
+    origin: V,
+    inv_cell: f64,
+    dims: [usize; 3],
+    /// `cell_start[c]..cell_start[c + 1]` indexes `sorted` for the particles in cell `c`.
+    cell_start: Vec<u32>,
+    sorted: Vec<u32>,
+    cell_of: Vec<u32>,
+    fill: Vec<u32>,
+    radius: f64,
+    domain: Option<(V, V)>,
+    outside: usize,
+}
+
+/// Most cells a grid may have per particle before its cells are enlarged.
+const MAX_CELLS_PER_PARTICLE: usize = 8;
+const MIN_CELL_CAP: usize = 4096;
+
+impl<V: Vector> NeighbourGrid<V> {
+    /// An empty grid for interaction radius `radius`, clipped to `domain` (min, max corners)
+    /// when one is given.
+    pub fn new(radius: f64, domain: Option<(V, V)>) -> Self {
+        Self {
+            origin: V::ZERO,
+            inv_cell: 1.0 / radius,
+            dims: [1; 3],
+            cell_start: Vec::new(),
+            sorted: Vec::new(),
+            cell_of: Vec::new(),
+            fill: Vec::new(),
+            radius,
+            domain,
+            outside: 0,
+        }
+    }
+
+    /// The interaction radius the grid was made for.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// Particles outside the nominal domain at the last build.
+    pub fn outside(&self) -> usize {
+        self.outside
+    }
+
+    /// Rebuilds the grid for `pos`. Allocates only when the particle or cell count grows.
+    pub fn build(&mut self, pos: &[V]) {
+        let n = pos.len();
+        let (mut lo, mut hi) = bounding_box(pos);
+        self.outside = 0;
+        if let Some((dmin, dmax)) = self.domain {
+            self.outside = pos
+                .iter()
+                .filter(|x| (0..V::DIM).any(|a| x.get(a) < dmin.get(a) || x.get(a) > dmax.get(a)))
+                .count();
+            lo = lo.max(dmin);
+            hi = hi.min(dmax);
+            // No particle inside the domain along an axis: one layer of cells there.
+            for a in 0..V::DIM {
+                if hi.get(a) < lo.get(a) {
+                    hi.set(a, lo.get(a));
+                }
+            }
+        }
+        let cap = (MAX_CELLS_PER_PARTICLE * n).max(MIN_CELL_CAP);
+        let mut cell = self.radius;
+        loop {
+            let mut total = 1usize;
+            for a in 0..V::DIM {
+                total = total.saturating_mul(((hi.get(a) - lo.get(a)) / cell) as usize + 1);
+            }
+            if total <= cap {
+                break;
+            }
+            cell *= 2.0;
+        }
+        self.origin = lo;
+        self.inv_cell = 1.0 / cell;
+        self.dims = [1; 3];
+        for a in 0..V::DIM {
+            self.dims[a] = ((hi.get(a) - lo.get(a)) * self.inv_cell) as usize + 1;
+        }
+        let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
+        self.cell_start.clear();
+        self.cell_start.resize(n_cells + 1, 0);
+        self.cell_of.resize(n, 0);
+        for (i, x) in pos.iter().enumerate() {
+            let c = self.cell_index(self.cell_coords(*x));
+            self.cell_of[i] = c as u32;
+            self.cell_start[c + 1] += 1;
+        }
+        for c in 0..n_cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.sorted.resize(n, 0);
+        // Fill from the back so that each cell lists its particles in increasing index order.
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start[1..]);
+        for i in (0..n).rev() {
+            let c = self.cell_of[i] as usize;
+            self.fill[c] -= 1;
+            self.sorted[self.fill[c] as usize] = i as u32;
+        }
+    }
+
+    #[inline(always)]
+    fn cell_coords(&self, x: V) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for (a, ca) in c.iter_mut().enumerate().take(V::DIM) {
+            let f = ((x.get(a) - self.origin.get(a)) * self.inv_cell).floor();
+            *ca = f.clamp(0.0, (self.dims[a] - 1) as f64) as usize;
+        }
+        c
+    }
+
+    #[inline(always)]
+    fn cell_index(&self, c: [usize; 3]) -> usize {
+        c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
+    }
+
+    /// Calls `f(b, x_a - x_b, |x_a - x_b|^2)` for every particle `b != a` of the last build
+    /// within the radius of the point `x_a` (`a = usize::MAX` for a point that is not a
+    /// particle). `pos` must be the slice the grid was built on.
+    #[inline(always)]
+    pub fn for_each_near(&self, pos: &[V], a: usize, x_a: V, mut f: impl FnMut(usize, V, f64)) {
+        let r2max = self.radius * self.radius;
+        let c = self.cell_coords(x_a);
+        let x0 = c[0].saturating_sub(1);
+        let x1 = (c[0] + 1).min(self.dims[0] - 1);
+        let (y0, y1) = (c[1].saturating_sub(1), (c[1] + 1).min(self.dims[1] - 1));
+        let (z0, z1) = if V::DIM == 3 {
+            (c[2].saturating_sub(1), (c[2] + 1).min(self.dims[2] - 1))
+        } else {
+            (0, 0)
+        };
+        for cz in z0..=z1 {
+            for cy in y0..=y1 {
+                let first = self.cell_index([x0, cy, cz]);
+                let last = self.cell_index([x1, cy, cz]);
+                let range = self.cell_start[first] as usize..self.cell_start[last + 1] as usize;
+                for &b in &self.sorted[range] {
+                    let b = b as usize;
+                    if b == a {
+                        continue;
+                    }
+                    let r_ab = x_a - pos[b];
+                    let r2 = r_ab.length_squared();
+                    if r2 < r2max {
+                        f(b, r_ab, r2);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Neighbours of particle `a`: [`Self::for_each_near`] at its own position.
+    #[inline(always)]
+    pub fn for_each_neighbour(&self, pos: &[V], a: usize, f: impl FnMut(usize, V, f64)) {
+        self.for_each_near(pos, a, pos[a], f);
+    }
+
+    /// Writes into `rank` the position of each particle of `range` when that range is sorted
+    /// by the cell of `pos` (stable). Used to keep the arrays cell-sorted from step to step.
+    pub fn sort_ranks(&self, pos: &[V], range: std::ops::Range<usize>, counts: &mut Vec<u32>, rank: &mut [u32]) {
+        let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
+        counts.clear();
+        counts.resize(n_cells + 1, 0);
+        for x in &pos[range.clone()] {
+            counts[self.cell_index(self.cell_coords(*x)) + 1] += 1;
+        }
+        for c in 0..n_cells {
+            counts[c + 1] += counts[c];
+        }
+        for (k, x) in pos[range.clone()].iter().enumerate() {
+            let c = self.cell_index(self.cell_coords(*x));
+            rank[range.start + k] = range.start as u32 + counts[c];
+            counts[c] += 1;
+        }
+    }
+}
+
+/// Component-wise bounding box of `pos` (a unit box at the origin when empty).
+pub fn bounding_box<V: Vector>(pos: &[V]) -> (V, V) {
+    if pos.is_empty() {
+        return (V::ZERO, V::ZERO);
+    }
+    pos.iter()
+        .fold((pos[0], pos[0]), |(lo, hi), x| (lo.min(*x), hi.max(*x)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{DVec2, DVec3};
+    use proptest::prelude::*;
+    use std::collections::BTreeSet;
+
+    fn grid_pairs<V: Vector>(pos: &[V], radius: f64, domain: Option<(V, V)>) -> BTreeSet<(usize, usize)> {
+        let mut g = NeighbourGrid::new(radius, domain);
+        g.build(pos);
+        let mut set = BTreeSet::new();
+        for a in 0..pos.len() {
+            g.for_each_neighbour(pos, a, |b, r_ab, r2| {
+                assert!((r_ab.length_squared() - r2).abs() < 1e-12);
+                assert!(set.insert((a, b)), "pair ({a}, {b}) visited twice");
+            });
+        }
+        set
+    }
+
+    fn brute_pairs<V: Vector>(pos: &[V], radius: f64) -> BTreeSet<(usize, usize)> {
+        let mut set = BTreeSet::new();
+        for a in 0..pos.len() {
+            for b in 0..pos.len() {
+                if a != b && (pos[a] - pos[b]).length_squared() < radius * radius {
+                    set.insert((a, b));
+                }
+            }
+        }
+        set
+    }
+
+    /// Random clouds with points snapped to cell edges, duplicated points and points far
+    /// outside the nominal domain [0, 1]^d.
+    fn cloud(dim: usize) -> impl Strategy<Value = Vec<[f64; 3]>> {
+        let coord = prop_oneof![
+            6 => -0.1f64..1.1,
+            2 => (0i32..=10).prop_map(|k| k as f64 * 0.1),
+            1 => -50.0f64..50.0,
+        ];
+        prop::collection::vec([coord.clone(), coord.clone(), coord], 0..120).prop_map(move |mut v| {
+            let n = v.len();
+            for i in 0..n / 6 {
+                v.push(v[i * 5 % n]);
+            }
+            if dim == 2 {
+                for p in &mut v {
+                    p[2] = 0.0;
+                }
+            }
+            v
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn grid_finds_exactly_the_brute_force_pairs_in_2d(pts in cloud(2), radius in 0.05f64..0.4) {
+            let pos: Vec<DVec2> = pts.iter().map(|p| DVec2::new(p[0], p[1])).collect();
+            let domain = Some((DVec2::ZERO, DVec2::ONE));
+            prop_assert_eq!(grid_pairs(&pos, radius, domain), brute_pairs(&pos, radius));
+            prop_assert_eq!(grid_pairs(&pos, radius, None), brute_pairs(&pos, radius));
+        }
+
+        #[test]
+        fn grid_finds_exactly_the_brute_force_pairs_in_3d(pts in cloud(3), radius in 0.05f64..0.4) {
+            let pos: Vec<DVec3> = pts.iter().map(|p| DVec3::from_array(*p)).collect();
+            let domain = Some((DVec3::ZERO, DVec3::ONE));
+            prop_assert_eq!(grid_pairs(&pos, radius, domain), brute_pairs(&pos, radius));
+            prop_assert_eq!(grid_pairs(&pos, radius, None), brute_pairs(&pos, radius));
+        }
+    }
+
+    #[test]
+    fn particles_outside_the_domain_are_counted_and_kept() {
+        let pos = vec![DVec2::new(0.5, 0.5), DVec2::new(3.0, 0.5), DVec2::new(3.05, 0.5)];
+        let mut g = NeighbourGrid::new(0.1, Some((DVec2::ZERO, DVec2::ONE)));
+        g.build(&pos);
+        assert_eq!(g.outside(), 2);
+        let mut found = vec![];
+        g.for_each_neighbour(&pos, 1, |b, _, _| found.push(b));
+        assert_eq!(found, vec![2]);
+    }
+
+    #[test]
+    fn sort_ranks_is_a_permutation_grouping_cells() {
+        let pos: Vec<DVec2> = (0..50).map(|i| DVec2::new((i * 37 % 50) as f64 * 0.02, (i * 11 % 50) as f64 * 0.02)).collect();
+        let mut g = NeighbourGrid::new(0.1, None);
+        g.build(&pos);
+        let mut rank = vec![0; 50];
+        g.sort_ranks(&pos, 0..50, &mut Vec::new(), &mut rank);
+        let set: BTreeSet<u32> = rank.iter().copied().collect();
+        assert_eq!(set.len(), 50);
+        assert_eq!(*set.iter().max().unwrap(), 49);
+    }
+}

@@ -1,0 +1,205 @@
+//! Contiguous, cell-sorted particle arrays for the pair loops, and the systems that copy
+//! components into them (gather) and back (scatter).
+//!
+//! Entities are the unit of authoring; the pair loops need contiguous data. At the start of a
+//! step [`gather`] copies every particle's components into [`Particles`] at the index its
+//! [`Slot`] names (fluid first, then walls). All evaluations and integrator stages of the step
+//! work on these arrays in parallel. At the end [`scatter`] copies the state back and rewrites
+//! each [`Slot`] so that the next gather lays the arrays out sorted by grid cell, which keeps
+//! neighbours close in memory. Both are O(N), against the O(N K) pair work.
+
+use crate::components::*;
+use crate::neighbours::NeighbourGrid;
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+
+/// The particle state of the current step in contiguous arrays: fluid particles at
+/// `0..n_fluid`, walls at `n_fluid..len()`.
+#[derive(Resource, Debug, Default)]
+pub struct Particles<V: Vector> {
+    /// Number of fluid particles (they come first).
+    pub n_fluid: usize,
+    /// Positions.
+    pub pos: Vec<V>,
+    /// Velocities.
+    pub vel: Vec<V>,
+    /// Accelerations of the fluid particles (`n_fluid` long).
+    pub acc: Vec<V>,
+    /// Masses.
+    pub mass: Vec<f64>,
+    /// Densities.
+    pub rho: Vec<f64>,
+    /// Pressures.
+    pub p: Vec<f64>,
+    /// Density rates; empty unless the density model integrates the continuity equation.
+    pub drho: Vec<f64>,
+    /// Stable particle ids.
+    pub id: Vec<u32>,
+    /// The entity of each index.
+    pub entity: Vec<Entity>,
+    /// Whether `drho` is in use.
+    pub density_rate: bool,
+    ranks: Vec<u32>,
+    counts: Vec<u32>,
+    next_entity: Vec<Entity>,
+}
+
+impl<V: Vector> Particles<V> {
+    /// Number of particles, fluid and wall.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Whether index `i` is a fluid particle.
+    #[inline(always)]
+    pub fn is_fluid(&self, i: usize) -> bool {
+        i < self.n_fluid
+    }
+
+    /// Bytes held by the arrays per particle (capacity, not just length).
+    pub fn bytes_per_particle(&self) -> f64 {
+        let v = std::mem::size_of::<V>();
+        let bytes = (self.pos.capacity() + self.vel.capacity() + self.acc.capacity()) * v
+            + (self.mass.capacity() + self.rho.capacity() + self.p.capacity() + self.drho.capacity()) * 8
+            + (self.id.capacity() + self.ranks.capacity()) * 4
+            + (self.entity.capacity() + self.next_entity.capacity()) * std::mem::size_of::<Entity>();
+        bytes as f64 / self.len().max(1) as f64
+    }
+
+    fn resize(&mut self, n: usize, n_fluid: usize) {
+        self.n_fluid = n_fluid;
+        self.pos.resize(n, V::ZERO);
+        self.vel.resize(n, V::ZERO);
+        self.acc.resize(n_fluid, V::ZERO);
+        self.mass.resize(n, 0.0);
+        self.rho.resize(n, 0.0);
+        self.p.resize(n, 0.0);
+        self.drho.resize(if self.density_rate { n } else { 0 }, 0.0);
+        self.id.resize(n, 0);
+        self.entity.resize(n, Entity::PLACEHOLDER);
+        self.ranks.resize(n, 0);
+    }
+}
+
+/// The components a gather reads.
+pub type GatherQuery<'w, 's, V> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        &'static mut Slot,
+        &'static ParticleId,
+        &'static Position<V>,
+        &'static Velocity<V>,
+        &'static Mass,
+        &'static Density,
+        &'static Pressure,
+        Option<&'static Acceleration<V>>,
+        Option<&'static DensityRate>,
+        Has<Fluid>,
+    ),
+>;
+
+/// Copies components into [`Particles`] at their slots. When particles were added or removed
+/// since the last step, slots are reassigned in query order first.
+pub fn gather<V: Vector>(mut parts: ResMut<Particles<V>>, mut q: GatherQuery<V>) {
+    let p = &mut *parts;
+    let (mut n, mut n_fluid) = (0usize, 0usize);
+    for item in q.iter() {
+        n += 1;
+        n_fluid += item.10 as usize;
+    }
+    let consistent = n == p.len()
+        && n_fluid == p.n_fluid
+        && q.iter().all(|(e, slot, .., fluid)| {
+            let s = slot.0 as usize;
+            s < n && p.entity[s] == e && (s < n_fluid) == fluid
+        });
+    if !consistent {
+        p.resize(n, n_fluid);
+        let (mut next_fluid, mut next_wall) = (0usize, n_fluid);
+        for (e, mut slot, .., fluid) in q.iter_mut() {
+            let s = if fluid { &mut next_fluid } else { &mut next_wall };
+            slot.0 = *s as u32;
+            p.entity[*s] = e;
+            *s += 1;
+        }
+    }
+    for (_, slot, id, x, v, m, rho, pressure, a, drho, _) in q.iter() {
+        let s = slot.0 as usize;
+        p.id[s] = id.0;
+        p.pos[s] = x.0;
+        p.vel[s] = v.0;
+        p.mass[s] = m.0;
+        p.rho[s] = rho.0;
+        p.p[s] = pressure.0;
+        if let Some(a) = a {
+            p.acc[s] = a.0;
+        }
+        if let (Some(d), true) = (drho, p.density_rate) {
+            p.drho[s] = d.0;
+        }
+    }
+}
+
+/// The components a scatter writes.
+pub type ScatterQuery<'w, 's, V> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        &'static mut Slot,
+        &'static mut Position<V>,
+        &'static mut Velocity<V>,
+        &'static mut Density,
+        &'static mut Pressure,
+        Option<&'static mut Acceleration<V>>,
+        Option<&'static mut DensityRate>,
+    ),
+>;
+
+/// Copies [`Particles`] back into components and assigns each particle the slot it takes
+/// when the arrays are sorted by grid cell.
+pub fn scatter<V: Vector>(
+    mut parts: ResMut<Particles<V>>,
+    grid: Res<NeighbourGrid<V>>,
+    mut q: ScatterQuery<V>,
+) {
+    let p = &mut *parts;
+    let n = p.len();
+    let mut ranks = std::mem::take(&mut p.ranks);
+    ranks.resize(n, 0);
+    grid.sort_ranks(&p.pos, 0..p.n_fluid, &mut p.counts, &mut ranks);
+    grid.sort_ranks(&p.pos, p.n_fluid..n, &mut p.counts, &mut ranks);
+    p.next_entity.resize(n, Entity::PLACEHOLDER);
+    for (e, mut slot, mut x, mut v, mut rho, mut pressure, a, drho) in q.iter_mut() {
+        let s = slot.0 as usize;
+        x.0 = p.pos[s];
+        v.0 = p.vel[s];
+        rho.0 = p.rho[s];
+        pressure.0 = p.p[s];
+        if let (Some(mut a), true) = (a, s < p.n_fluid) {
+            a.0 = p.acc[s];
+        }
+        if let (Some(mut d), true) = (drho, p.density_rate) {
+            d.0 = p.drho[s];
+        }
+        let r = ranks[s];
+        slot.0 = r;
+        p.next_entity[r as usize] = e;
+    }
+    std::mem::swap(&mut p.entity, &mut p.next_entity);
+    p.ranks = ranks;
+}
+
+/// Rebuilds the cell grid on the current positions and zeroes the rate accumulators.
+pub fn build_neighbours<V: Vector>(mut parts: ResMut<Particles<V>>, mut grid: ResMut<NeighbourGrid<V>>) {
+    grid.build(&parts.pos);
+    parts.acc.iter_mut().for_each(|a| *a = V::ZERO);
+    parts.drho.iter_mut().for_each(|d| *d = 0.0);
+}

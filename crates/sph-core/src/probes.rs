@@ -1,0 +1,321 @@
+//! Probes: quantities sampled during a run into a [`ProbeLog`] (written out by an output
+//! model, e.g. as CSV).
+//!
+//! - [`FrontProbe`]: the surge front, the largest x of any fluid particle.
+//! - [`PointPressureProbe`]: pressure at a point by the Shepard-normalised kernel sum over
+//!   fluid particles, `f(x) = sum_b f_b V_b W(x - x_b) / sum_b V_b W(x - x_b)`, `V_b = m_b / rho_b`.
+//! - [`KineticEnergyProbe`]: `E_k = 1/2 sum_a m_a |v_a|^2` over fluid particles.
+
+use crate::builder::{OutputInterval, SimBuilder};
+use crate::kernel::{Kernel, KernelShape};
+use crate::model::{BuildError, Model, ParamError, Slot};
+use crate::neighbours::NeighbourGrid;
+use crate::particles::Particles;
+use crate::schedule::SphSet;
+use crate::simulation::SimClock;
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// One sampled series: a header and rows, time first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeSeries {
+    /// File stem.
+    pub name: String,
+    /// Column names, `t` first.
+    pub columns: Vec<String>,
+    /// Samples.
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// Every probe's samples so far.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct ProbeLog {
+    /// The series, in the order the probes were added.
+    pub series: Vec<ProbeSeries>,
+}
+
+impl ProbeLog {
+    fn add(&mut self, name: &str, columns: &[&str]) -> usize {
+        self.series.push(ProbeSeries {
+            name: name.to_string(),
+            columns: columns.iter().map(|c| c.to_string()).collect(),
+            rows: Vec::new(),
+        });
+        self.series.len() - 1
+    }
+}
+
+/// Samples every `every` seconds of simulated time, starting at t = 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cadence {
+    every: f64,
+    next: u64,
+}
+
+impl Cadence {
+    /// A cadence of `every` seconds (every step when 0).
+    pub fn new(every: f64) -> Self {
+        Cadence { every, next: 0 }
+    }
+
+    /// Whether a sample is due at `time`; advances past it when it is.
+    pub fn due(&mut self, time: f64) -> bool {
+        if self.every <= 0.0 {
+            return true;
+        }
+        let tol = 1e-9 * self.every;
+        if time + tol >= self.next as f64 * self.every {
+            self.next = ((time + tol) / self.every).floor() as u64 + 1;
+            return true;
+        }
+        false
+    }
+}
+
+fn check_every(every: Option<f64>) -> Result<(), ParamError> {
+    match every {
+        Some(e) => ParamError::check_range("every", e, 0.0, f64::INFINITY),
+        None => Ok(()),
+    }
+}
+
+fn cadence<V: Vector>(b: &mut SimBuilder<V>, every: Option<f64>) -> Cadence {
+    let default = b.world_mut().resource::<OutputInterval>().0;
+    Cadence::new(every.unwrap_or(default))
+}
+
+fn add_series<V: Vector>(b: &mut SimBuilder<V>, name: &str, columns: &[&str]) -> usize {
+    b.world_mut().get_resource_or_insert_with(ProbeLog::default).add(name, columns)
+}
+
+/// The surge front: largest x of the fluid (`front.csv`: `t, x_front`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrontProbe {
+    /// Interval (s); default: the scene's output interval.
+    #[serde(default)]
+    pub every: Option<f64>,
+}
+
+/// State of the front probe.
+#[derive(Resource, Debug)]
+pub struct FrontState {
+    series: usize,
+    cadence: Cadence,
+}
+
+impl Model for FrontProbe {
+    const NAME: &'static str = "Front";
+    const SLOT: Slot = Slot::Probe;
+    fn validate(&self) -> Result<(), ParamError> {
+        check_every(self.every)
+    }
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        let series = add_series(b, "front", &["t", "x_front"]);
+        let cadence = cadence(b, self.every);
+        b.insert_resource(FrontState { series, cadence });
+        b.add_systems(SphSet::Output, sample_front::<V>);
+        Ok(())
+    }
+}
+
+/// Samples the front.
+pub fn sample_front<V: Vector>(
+    parts: Res<Particles<V>>,
+    clock: Res<SimClock>,
+    mut state: ResMut<FrontState>,
+    mut log: ResMut<ProbeLog>,
+) {
+    if !state.cadence.due(clock.time) {
+        return;
+    }
+    let x = parts.pos[..parts.n_fluid]
+        .par_iter()
+        .map(|x| x.get(0))
+        .reduce(|| f64::NEG_INFINITY, f64::max);
+    log.series[state.series].rows.push(vec![clock.time, x]);
+}
+
+/// Total kinetic energy of the fluid (`kinetic_energy.csv`: `t, e_kin`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KineticEnergyProbe {
+    /// Interval (s); default: the scene's output interval.
+    #[serde(default)]
+    pub every: Option<f64>,
+}
+
+/// State of the kinetic-energy probe.
+#[derive(Resource, Debug)]
+pub struct KineticEnergyState {
+    series: usize,
+    cadence: Cadence,
+}
+
+impl Model for KineticEnergyProbe {
+    const NAME: &'static str = "KineticEnergy";
+    const SLOT: Slot = Slot::Probe;
+    fn validate(&self) -> Result<(), ParamError> {
+        check_every(self.every)
+    }
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        let series = add_series(b, "kinetic_energy", &["t", "e_kin"]);
+        let cadence = cadence(b, self.every);
+        b.insert_resource(KineticEnergyState { series, cadence });
+        b.add_systems(SphSet::Output, sample_kinetic_energy::<V>);
+        Ok(())
+    }
+}
+
+/// `1/2 sum m |v|^2` over the fluid.
+pub fn kinetic_energy<V: Vector>(parts: &Particles<V>) -> f64 {
+    let nf = parts.n_fluid;
+    parts.vel[..nf]
+        .par_iter()
+        .zip(parts.mass[..nf].par_iter())
+        .map(|(v, m)| 0.5 * m * v.length_squared())
+        .sum()
+}
+
+/// Samples the kinetic energy.
+pub fn sample_kinetic_energy<V: Vector>(
+    parts: Res<Particles<V>>,
+    clock: Res<SimClock>,
+    mut state: ResMut<KineticEnergyState>,
+    mut log: ResMut<ProbeLog>,
+) {
+    if state.cadence.due(clock.time) {
+        let e = kinetic_energy(&parts);
+        log.series[state.series].rows.push(vec![clock.time, e]);
+    }
+}
+
+/// Pressure at a fixed point (`NAME.csv`: `t, p`), Shepard-interpolated from the fluid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointPressureProbe {
+    /// File stem of the series.
+    pub name: String,
+    /// The point.
+    pub at: Vec<f64>,
+    /// Interval (s); default: the scene's output interval.
+    #[serde(default)]
+    pub every: Option<f64>,
+}
+
+/// One configured point probe.
+#[derive(Debug, Clone)]
+struct PointProbe<V: Vector> {
+    at: V,
+    series: usize,
+    cadence: Cadence,
+}
+
+/// Every point-pressure probe and the grid they search.
+#[derive(Resource, Debug)]
+pub struct PointProbes<V: Vector> {
+    probes: Vec<PointProbe<V>>,
+    grid: Option<NeighbourGrid<V>>,
+}
+
+impl Model for PointPressureProbe {
+    const NAME: &'static str = "Pressure";
+    const SLOT: Slot = Slot::Probe;
+    fn validate(&self) -> Result<(), ParamError> {
+        check_every(self.every)?;
+        if self.name.is_empty() || !self.name.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-') {
+            return Err(ParamError {
+                field: "name".into(),
+                value: format!("{:?}", self.name),
+                expected: "a non-empty file stem of letters, digits, '_' and '-'".into(),
+            });
+        }
+        if self.at.iter().any(|x| !x.is_finite()) || !(2..=3).contains(&self.at.len()) {
+            return Err(ParamError {
+                field: "at".into(),
+                value: format!("{:?}", self.at),
+                expected: "a point with one finite coordinate per dimension".into(),
+            });
+        }
+        Ok(())
+    }
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        if self.at.len() != V::DIM {
+            return Err(BuildError::Unsupported {
+                model: format!("Pressure probe `{}`", self.name),
+                reason: format!("`at` has {} coordinates in a {}D scene", self.at.len(), V::DIM),
+            });
+        }
+        let series = add_series(b, &self.name, &["t", "p"]);
+        let cadence = cadence(b, self.every);
+        let probe = PointProbe { at: V::from_slice(&self.at), series, cadence };
+        let world = b.world_mut();
+        if let Some(mut probes) = world.get_resource_mut::<PointProbes<V>>() {
+            probes.probes.push(probe);
+        } else {
+            world.insert_resource(PointProbes { probes: vec![probe], grid: None });
+            crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Output, sample_point_pressure::<V, K>));
+        }
+        Ok(())
+    }
+}
+
+/// `sum_b f_b V_b W(x - x_b) / sum_b V_b W(x - x_b)` over fluid particles near `x`, or NaN
+/// when no fluid particle is within the kernel support.
+pub fn shepard<V: Vector, K: KernelShape>(
+    parts: &Particles<V>,
+    grid: &NeighbourGrid<V>,
+    kernel: &Kernel<K>,
+    x: V,
+    f: impl Fn(usize) -> f64,
+) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    grid.for_each_near(&parts.pos, usize::MAX, x, |b, _, r2| {
+        if b < parts.n_fluid {
+            let vw = parts.mass[b] / parts.rho[b] * kernel.w(r2.sqrt());
+            num += f(b) * vw;
+            den += vw;
+        }
+    });
+    if den > 0.0 { num / den } else { f64::NAN }
+}
+
+/// Samples every point-pressure probe that is due, on a grid of the current positions.
+pub fn sample_point_pressure<V: Vector, K: KernelShape>(
+    parts: Res<Particles<V>>,
+    shared: Res<NeighbourGrid<V>>,
+    kernel: Res<Kernel<K>>,
+    clock: Res<SimClock>,
+    mut probes: ResMut<PointProbes<V>>,
+    mut log: ResMut<ProbeLog>,
+) {
+    let probes = &mut *probes;
+    let due: Vec<usize> = (0..probes.probes.len()).filter(|&i| probes.probes[i].cadence.due(clock.time)).collect();
+    if due.is_empty() {
+        return;
+    }
+    let grid = probes.grid.get_or_insert_with(|| shared.clone());
+    grid.build(&parts.pos);
+    for i in due {
+        let probe = &probes.probes[i];
+        let p = shepard(&parts, grid, &kernel, probe.at, |b| parts.p[b]);
+        log.series[probe.series].rows.push(vec![clock.time, p]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cadence;
+
+    #[test]
+    fn cadence_samples_at_multiples_of_its_interval() {
+        let mut c = Cadence::new(0.1);
+        let times: Vec<f64> = (0..=100).map(|i| i as f64 * 0.013).collect();
+        let sampled: Vec<f64> = times.iter().copied().filter(|t| c.due(*t)).collect();
+        assert_eq!(sampled.len(), 13 + 1);
+        assert_eq!(sampled[0], 0.0);
+        assert!((sampled[1] - 0.104).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,97 @@
+//! The ordered system sets of one time step and the phases that run them.
+//!
+//! A step runs four schedules. `Begin` once, then `Evaluate` and `Integrate` once per stage of
+//! the integrator (one for Euler and leapfrog, two for the symplectic scheme), then `End`:
+//!
+//! | phase | sets, in order |
+//! |---|---|
+//! | Begin | [`Gather`](SphSet::Gather), [`TimeStep`](SphSet::TimeStep), [`ChooseDt`](SphSet::ChooseDt), [`PreStep`](SphSet::PreStep) |
+//! | Evaluate | [`Neighbours`](SphSet::Neighbours), [`Density`](SphSet::Density), [`EquationOfState`](SphSet::EquationOfState), [`Boundaries`](SphSet::Boundaries), [`Forces`](SphSet::Forces) |
+//! | Integrate | [`Integrate`](SphSet::Integrate), [`Constraints`](SphSet::Constraints) |
+//! | End | [`Diagnostics`](SphSet::Diagnostics), [`Scatter`](SphSet::Scatter), [`Output`](SphSet::Output) |
+//!
+//! Boundaries come before forces (DESIGN.md lists them after): a wall model sets the wall
+//! state that the forces read. Systems in one set run in the order the models added them.
+
+use bevy_ecs::schedule::{ScheduleLabel, SystemSet};
+
+/// A stage of the step. See the module documentation for the order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum SphSet {
+    /// Components are copied into the contiguous [`Particles`](crate::particles::Particles) arrays.
+    Gather,
+    /// Models push their time-step limits into [`DtLimits`](crate::timestep::DtLimits).
+    TimeStep,
+    /// The step size is chosen from the limits.
+    ChooseDt,
+    /// Integrator work before the first evaluation (leapfrog's kick and drift).
+    PreStep,
+    /// The cell grid is rebuilt and the rate accumulators are zeroed.
+    Neighbours,
+    /// Density (summation) or its rate (continuity).
+    Density,
+    /// Pressure from density.
+    EquationOfState,
+    /// Wall states that the forces read.
+    Boundaries,
+    /// Accelerations of fluid particles.
+    Forces,
+    /// State update by the integrator.
+    Integrate,
+    /// Corrections after the update (wall density floor, prescribed motion).
+    Constraints,
+    /// Checks for divergence.
+    Diagnostics,
+    /// Arrays are copied back into components, re-sorted by cell.
+    Scatter,
+    /// Probes and files.
+    Output,
+}
+
+/// The schedule a set belongs to.
+#[derive(ScheduleLabel, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Phase {
+    /// Once per step, before the evaluations.
+    Begin,
+    /// Once per integrator stage: neighbours, density, pressure, walls, forces.
+    Evaluate,
+    /// Once per integrator stage, after its evaluation.
+    Integrate,
+    /// Once per step, at its end.
+    End,
+}
+
+impl SphSet {
+    /// Every set in execution order.
+    pub const ALL: [SphSet; 14] = [
+        SphSet::Gather,
+        SphSet::TimeStep,
+        SphSet::ChooseDt,
+        SphSet::PreStep,
+        SphSet::Neighbours,
+        SphSet::Density,
+        SphSet::EquationOfState,
+        SphSet::Boundaries,
+        SphSet::Forces,
+        SphSet::Integrate,
+        SphSet::Constraints,
+        SphSet::Diagnostics,
+        SphSet::Scatter,
+        SphSet::Output,
+    ];
+
+    /// The phase whose schedule runs this set.
+    pub fn phase(self) -> Phase {
+        use SphSet::*;
+        match self {
+            Gather | TimeStep | ChooseDt | PreStep => Phase::Begin,
+            Neighbours | Density | EquationOfState | Boundaries | Forces => Phase::Evaluate,
+            Integrate | Constraints => Phase::Integrate,
+            Diagnostics | Scatter | Output => Phase::End,
+        }
+    }
+}
+
+/// One position inside a set: systems added to the same set are chained in insertion order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(crate) struct Seq(pub SphSet, pub usize);

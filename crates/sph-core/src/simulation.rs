@@ -1,0 +1,210 @@
+//! A built simulation: the world and its four phase schedules, stepped headless.
+
+use crate::builder::{ComponentRecord, phase_index};
+use crate::diagnostics::{Divergence, RunStatus};
+use crate::particles::{Particles, gather};
+use crate::schedule::{Phase, SphSet};
+use crate::timestep::StepCap;
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+use bevy_ecs::system::{RunSystemOnce, ScheduleSystem};
+
+/// Simulated time and step counters.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct SimClock {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps completed.
+    pub step: u64,
+    /// Size of the current step (s).
+    pub dt: f64,
+    /// Current integrator stage (0-based).
+    pub stage: usize,
+}
+
+/// A simulation ready to step.
+///
+/// ```
+/// use glam::DVec2;
+/// use sph_core::prelude::*;
+///
+/// // One particle falling under gravity, symplectic integrator, continuity density.
+/// let config = SimConfig {
+///     dx: 0.1, h: 0.13, kernel: KernelKind::WendlandC2, rest_density: 1000.0,
+///     sound_speed: 20.0, gravity: DVec2::new(0.0, -9.81),
+///     time_step: TimeStepControl::Fixed { dt: 1e-3 }, domain: None, tank: None,
+///     output_interval: 0.1,
+/// };
+/// let mut b = SimBuilder::<DVec2>::new(config);
+/// b.add_fluid([ParticleInit { pos: DVec2::ZERO, vel: DVec2::ZERO }]);
+/// for model in [ModelEntry::new(ContinuityDensity::default()), ModelEntry::new(Tait::default()),
+///               ModelEntry::new(PressureGradient), ModelEntry::new(Symplectic)] {
+///     model.build(&mut b).unwrap();
+/// }
+/// let mut sim = b.finish();
+/// sim.run_until(0.1, |_| {}).unwrap();
+/// let y = sim.world_mut().query::<&Position<DVec2>>().single(sim.world()).unwrap().0.y;
+/// assert!((y + 0.5 * 9.81 * 0.01).abs() < 1e-12);
+/// ```
+pub struct Simulation<V: Vector> {
+    world: World,
+    schedules: [Schedule; 4],
+    stages: usize,
+    components: Vec<ComponentRecord>,
+    initialized: bool,
+    _v: std::marker::PhantomData<V>,
+}
+
+impl<V: Vector> Simulation<V> {
+    pub(crate) fn new(world: World, schedules: [Schedule; 4], stages: usize, components: Vec<ComponentRecord>) -> Self {
+        Simulation { world, schedules, stages, components, initialized: false, _v: Default::default() }
+    }
+
+    /// The world: entities, components and resources.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The world, mutably (custom queries, spawning particles between steps).
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.world.resource::<SimClock>().time
+    }
+
+    /// Steps done.
+    pub fn steps(&self) -> u64 {
+        self.world.resource::<SimClock>().step
+    }
+
+    /// Force evaluations per step.
+    pub fn stages(&self) -> usize {
+        self.stages
+    }
+
+    /// Components per particle kind.
+    pub fn components(&self) -> &[ComponentRecord] {
+        &self.components
+    }
+
+    /// Adds systems to a set after the model systems already there.
+    pub fn add_systems<M>(&mut self, set: SphSet, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) {
+        let schedule = &mut self.schedules[phase_index(set.phase())];
+        schedule.add_systems(systems.in_set(set));
+    }
+
+    fn run(&mut self, phase: Phase) {
+        self.schedules[phase_index(phase)].run(&mut self.world);
+    }
+
+    fn status(&self) -> Result<(), Divergence> {
+        match &self.world.resource::<RunStatus>().diverged {
+            Some(d) => Err(d.clone()),
+            None => Ok(()),
+        }
+    }
+
+    /// Evaluates densities, pressures and forces of the initial state and runs the end of
+    /// step (diagnostics, scatter, outputs at t = 0). Called by the first [`Self::step`].
+    pub fn initialize(&mut self) -> Result<(), Divergence> {
+        if self.initialized {
+            return Ok(());
+        }
+        self.initialized = true;
+        self.world
+            .run_system_once(gather::<V>)
+            .expect("the gather system is valid");
+        self.run(Phase::Evaluate);
+        self.run(Phase::End);
+        self.status()
+    }
+
+    /// Advances one step: gather, time step, the integrator's stages (each an evaluation and
+    /// an update), then diagnostics, scatter and outputs.
+    pub fn step(&mut self) -> Result<(), Divergence> {
+        self.initialize()?;
+        self.status()?;
+        self.run(Phase::Begin);
+        for stage in 0..self.stages {
+            self.world.resource_mut::<SimClock>().stage = stage;
+            self.run(Phase::Evaluate);
+            self.run(Phase::Integrate);
+        }
+        {
+            let mut clock = self.world.resource_mut::<SimClock>();
+            clock.time += clock.dt;
+            clock.step += 1;
+            clock.stage = 0;
+        }
+        self.run(Phase::End);
+        self.status()
+    }
+
+    /// Steps until the simulated time reaches `t_end` (the last step is shortened to land on
+    /// it), calling `after_step` after each step.
+    pub fn run_until(&mut self, t_end: f64, mut after_step: impl FnMut(&World)) -> Result<(), Divergence> {
+        self.initialize()?;
+        while self.time() < t_end * (1.0 - 1e-12) {
+            let remaining = t_end - self.time();
+            self.world.resource_mut::<StepCap>().0 = Some(remaining);
+            self.step()?;
+            after_step(&self.world);
+        }
+        self.world.resource_mut::<StepCap>().0 = None;
+        Ok(())
+    }
+
+    /// The systems of each phase in execution order, with short type names.
+    pub fn schedule_listing(&mut self) -> Vec<(Phase, String)> {
+        let mut out = Vec::new();
+        for phase in [Phase::Begin, Phase::Evaluate, Phase::Integrate, Phase::End] {
+            let schedule = &mut self.schedules[phase_index(phase)];
+            schedule.initialize(&mut self.world).expect("schedule builds");
+            if let Ok(systems) = schedule.systems() {
+                for (_, system) in systems {
+                    out.push((phase, short_type_name(&system.name().to_string())));
+                }
+            }
+        }
+        out
+    }
+
+    /// Bytes per particle: the components each kind carries, weighted by the particle
+    /// counts, plus the contiguous arrays.
+    pub fn bytes_per_particle(&mut self) -> f64 {
+        let parts = self.world.resource::<Particles<V>>();
+        let (n, nf) = (parts.len().max(1) as f64, parts.n_fluid as f64);
+        let arrays = parts.bytes_per_particle();
+        let comp: f64 = self
+            .components
+            .iter()
+            .map(|c| c.bytes as f64 * (if c.fluid { nf } else { 0.0 } + if c.wall { n - nf } else { 0.0 }))
+            .sum::<f64>()
+            / n;
+        comp + arrays
+    }
+}
+
+/// `a::b::c<d::E, f::G>` becomes `c<E, G>`.
+pub fn short_type_name(full: &str) -> String {
+    let mut out = String::new();
+    let mut word = String::new();
+    let mut chars = full.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c == ':' && chars.peek() == Some(&':') {
+            chars.next();
+            word.clear();
+        } else if c.is_alphanumeric() || c == '_' {
+            word.push(c);
+        } else {
+            out.push_str(&word);
+            word.clear();
+            out.push(c);
+        }
+    }
+    out.push_str(&word);
+    out
+}
