@@ -92,6 +92,10 @@ pub struct ComponentRecord {
     pub wall: bool,
 }
 
+/// The folder a run writes into (set by whoever runs the simulation; outputs read it).
+#[derive(Resource, Clone, Debug, PartialEq, Eq)]
+pub struct RunDirectory(pub std::path::PathBuf);
+
 /// Default interval of probes and outputs that do not set their own (s).
 #[derive(Resource, Clone, Copy, Debug)]
 pub struct OutputInterval(pub f64);
@@ -112,7 +116,7 @@ pub struct SimBuilder<V: Vector> {
     components: Vec<ComponentRecord>,
     stages: usize,
     pressure_to_density: Option<Box<dyn Fn(f64) -> f64>>,
-    hydrostatic_level: Option<f64>,
+    hydrostatic_surface: Option<Box<dyn Fn(V) -> Option<f64>>>,
 }
 
 fn record<C>(fluid: bool, wall: bool) -> ComponentRecord {
@@ -177,7 +181,7 @@ impl<V: Vector> SimBuilder<V> {
             components,
             stages: 1,
             pressure_to_density: None,
-            hydrostatic_level: None,
+            hydrostatic_surface: None,
         };
         b.add_systems(SphSet::Gather, gather::<V>);
         b.add_systems(SphSet::TimeStep, (acoustic_limit::<V>, force_limit::<V>));
@@ -300,10 +304,11 @@ impl<V: Vector> SimBuilder<V> {
         self
     }
 
-    /// Starts particles at hydrostatic density below a free surface at height `level`
-    /// (measured against gravity): `P = rho0 |g| (level - height)`, `rho = EOS^-1(P)`.
-    pub fn set_hydrostatic_level(&mut self, level: f64) -> &mut Self {
-        self.hydrostatic_level = Some(level);
+    /// Starts particles at hydrostatic density: `surface(x)` is the height (measured against
+    /// gravity) of the free surface above `x`, or `None` where no fluid is above it; then
+    /// `P = rho0 |g| (surface - height)` and `rho = EOS^-1(P)`, else `rho = rho0`.
+    pub fn set_hydrostatic_surface(&mut self, surface: impl Fn(V) -> Option<f64> + 'static) -> &mut Self {
+        self.hydrostatic_surface = Some(Box::new(surface));
         self
     }
 
@@ -319,11 +324,14 @@ impl<V: Vector> SimBuilder<V> {
         let g = self.config.gravity;
         let g_len = g.length();
         let density = |x: V| -> f64 {
-            match (&self.pressure_to_density, self.hydrostatic_level, g_len > 0.0) {
-                (Some(inv), Some(level), true) => {
-                    let height = -x.dot(g) / g_len;
-                    inv(rho0 * g_len * (level - height).max(0.0))
-                }
+            match (&self.pressure_to_density, &self.hydrostatic_surface, g_len > 0.0) {
+                (Some(inv), Some(surface), true) => match surface(x) {
+                    Some(level) => {
+                        let height = -x.dot(g) / g_len;
+                        inv(rho0 * g_len * (level - height).max(0.0))
+                    }
+                    None => rho0,
+                },
                 _ => rho0,
             }
         };

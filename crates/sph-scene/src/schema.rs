@@ -1,0 +1,153 @@
+//! The scene format: typed, with `deny_unknown_fields` everywhere so that a misspelt key is
+//! an error, not a silently ignored setting. `docs/scene-format.md` documents every field.
+
+use crate::slots::*;
+use serde::{Deserialize, Serialize};
+use sph_core::prelude::*;
+
+/// A complete scene.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Spatial dimension, 2 or 3.
+    pub dimension: u8,
+    /// Particle spacing and smoothing length.
+    pub resolution: Resolution,
+    /// Smoothing kernel.
+    #[serde(default)]
+    pub kernel: KernelKind,
+    /// The fluid's material.
+    pub fluid: FluidMaterial,
+    /// Gravitational acceleration (m/s^2), one component per dimension.
+    #[serde(default)]
+    pub gravity: Option<Vec<f64>>,
+    /// The tank: fluid region and the box walls are built around.
+    pub tank: TankSpec,
+    /// Fluid blocks filled with particles on a lattice of spacing `dx`.
+    pub blocks: Vec<Block>,
+    /// Density model.
+    pub density: DensityModel,
+    /// Equation of state.
+    #[serde(default = "default_eos")]
+    pub equation_of_state: EosModel,
+    /// Viscosity model; none by default.
+    #[serde(default)]
+    pub viscosity: Option<ViscosityModel>,
+    /// Further forces (the pressure gradient and gravity are always there).
+    #[serde(default)]
+    pub forces: Vec<ForceModel>,
+    /// Wall treatment.
+    pub boundary: BoundaryModel,
+    /// Time integrator.
+    pub integrator: IntegratorModel,
+    /// Time-step control.
+    #[serde(default)]
+    pub time_step: TimeStepControl,
+    /// Simulated time to run to (s).
+    pub end_time: f64,
+    /// Where and how often to write.
+    #[serde(default)]
+    pub output: OutputSettings,
+    /// Probes sampled during the run.
+    #[serde(default)]
+    pub probes: Vec<ProbeModel>,
+    /// Output writers.
+    #[serde(default)]
+    pub outputs: Vec<OutputModel>,
+}
+
+fn default_eos() -> EosModel {
+    Tait::default().into()
+}
+
+/// Particle spacing and smoothing length.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resolution {
+    /// Particle spacing `dx` (m).
+    pub dx: f64,
+    /// Smoothing length over spacing, `h = h_factor dx`.
+    #[serde(default = "default_h_factor")]
+    pub h_factor: f64,
+}
+
+fn default_h_factor() -> f64 {
+    1.414
+}
+
+/// Accepted range of `resolution.h_factor`.
+pub const H_FACTOR_RANGE: (f64, f64) = (1.0, 3.0);
+
+/// The fluid's material.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidMaterial {
+    /// Rest density `rho0` (kg/m^3).
+    pub density: f64,
+    /// Reference speed of sound.
+    pub sound_speed: SoundSpeed,
+}
+
+/// The speed of sound `c0`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum SoundSpeed {
+    /// `c0` in m/s.
+    Fixed(f64),
+    /// `c0 = k sqrt(|g| H)` with `H` the fluid depth: highest block top above the lowest block
+    /// bottom, along gravity.
+    SqrtGH(f64),
+}
+
+/// The tank.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankSpec {
+    /// Inner lower corner (m).
+    pub min: Vec<f64>,
+    /// Inner upper corner (m).
+    pub max: Vec<f64>,
+    /// No wall at the top (last axis).
+    #[serde(default = "default_true")]
+    pub open_top: bool,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// A region filled with fluid particles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Block {
+    /// An axis-aligned box.
+    Box {
+        /// Lower corner (m).
+        min: Vec<f64>,
+        /// Upper corner (m).
+        max: Vec<f64>,
+        /// Initial velocity (m/s); zero by default.
+        #[serde(default)]
+        velocity: Option<Vec<f64>>,
+    },
+}
+
+/// Output location and cadence.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSettings {
+    /// Output directory; default `out/<scene file stem>`. `sph run --out` overrides it.
+    #[serde(default)]
+    pub dir: Option<String>,
+    /// Interval of probes and outputs that set none of their own (s).
+    #[serde(default = "default_interval")]
+    pub interval: f64,
+}
+
+fn default_interval() -> f64 {
+    0.02
+}
+
+impl Default for OutputSettings {
+    fn default() -> Self {
+        OutputSettings { dir: None, interval: default_interval() }
+    }
+}

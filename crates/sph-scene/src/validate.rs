@@ -1,0 +1,124 @@
+//! Checks of a parsed scene before anything is built: every value in range, geometry
+//! consistent, every model's parameters valid.
+
+use crate::error::SceneError;
+use crate::schema::*;
+use sph_core::prelude::*;
+
+fn finite_vec(field: &str, v: &[f64], dim: usize) -> Result<(), SceneError> {
+    if v.len() != dim || v.iter().any(|x| !x.is_finite()) {
+        return Err(SceneError::invalid(field, format!("{v:?}"), format!("{dim} finite coordinates")));
+    }
+    Ok(())
+}
+
+fn positive(field: &str, x: f64) -> Result<(), SceneError> {
+    if !(x.is_finite() && x > 0.0) {
+        return Err(SceneError::invalid(field, x, format!("a finite {field} > 0")));
+    }
+    Ok(())
+}
+
+fn model(prefix: String, entry: &ModelEntry) -> Result<(), SceneError> {
+    entry.validate().map_err(|e| SceneError::from((prefix, e)))
+}
+
+/// Checks every field of `scene`.
+pub fn validate(scene: &Scene) -> Result<(), SceneError> {
+    let dim = scene.dimension as usize;
+    if dim != 2 && dim != 3 {
+        return Err(SceneError::invalid("dimension", scene.dimension, "2 or 3"));
+    }
+    positive("resolution.dx", scene.resolution.dx)?;
+    let (lo, hi) = H_FACTOR_RANGE;
+    let hf = scene.resolution.h_factor;
+    if !(lo..=hi).contains(&hf) {
+        return Err(SceneError::invalid("resolution.h_factor", hf, format!("{lo} <= h_factor <= {hi}")));
+    }
+    positive("fluid.density", scene.fluid.density)?;
+    match scene.fluid.sound_speed {
+        SoundSpeed::Fixed(c) => positive("fluid.sound_speed", c)?,
+        SoundSpeed::SqrtGH(k) => {
+            if !(1.0..=1000.0).contains(&k) {
+                return Err(SceneError::invalid("fluid.sound_speed.SqrtGH", k, "1 <= k <= 1000"));
+            }
+            let g = scene.gravity.as_deref().unwrap_or(&[]);
+            if g.iter().all(|x| *x == 0.0) {
+                return Err(SceneError::invalid(
+                    "fluid.sound_speed",
+                    format!("SqrtGH({k})"),
+                    "a nonzero `gravity`, or `Fixed(c0)`",
+                ));
+            }
+        }
+    }
+    if let Some(g) = &scene.gravity {
+        finite_vec("gravity", g, dim)?;
+    }
+    finite_vec("tank.min", &scene.tank.min, dim)?;
+    finite_vec("tank.max", &scene.tank.max, dim)?;
+    for a in 0..dim {
+        if scene.tank.max[a] <= scene.tank.min[a] {
+            return Err(SceneError::invalid(
+                "tank.max",
+                format!("{:?}", scene.tank.max),
+                format!("greater than tank.min = {:?} in every coordinate", scene.tank.min),
+            ));
+        }
+    }
+    for (i, block) in scene.blocks.iter().enumerate() {
+        let Block::Box { min, max, velocity } = block;
+        finite_vec(&format!("blocks[{i}].min"), min, dim)?;
+        finite_vec(&format!("blocks[{i}].max"), max, dim)?;
+        if let Some(v) = velocity {
+            finite_vec(&format!("blocks[{i}].velocity"), v, dim)?;
+        }
+        for a in 0..dim {
+            if max[a] <= min[a] {
+                return Err(SceneError::invalid(
+                    format!("blocks[{i}].max"),
+                    format!("{max:?}"),
+                    format!("greater than blocks[{i}].min = {min:?} in every coordinate"),
+                ));
+            }
+            let tol = 1e-9 * (scene.tank.max[a] - scene.tank.min[a]);
+            if min[a] < scene.tank.min[a] - tol || max[a] > scene.tank.max[a] + tol {
+                return Err(SceneError::invalid(
+                    format!("blocks[{i}]"),
+                    format!("min {min:?}, max {max:?}"),
+                    format!(
+                        "a fluid block inside the tank, from {:?} to {:?}",
+                        scene.tank.min, scene.tank.max
+                    ),
+                ));
+            }
+        }
+    }
+    positive("end_time", scene.end_time)?;
+    positive("output.interval", scene.output.interval)?;
+    match scene.time_step {
+        TimeStepControl::Adaptive { safety } => {
+            if !(safety > 0.0 && safety <= 1.0) {
+                return Err(SceneError::invalid("time_step.Adaptive.safety", safety, "0 < safety <= 1"));
+            }
+        }
+        TimeStepControl::Fixed { dt } => positive("time_step.Fixed.dt", dt)?,
+    }
+    model("density".into(), &scene.density.0)?;
+    model("equation_of_state".into(), &scene.equation_of_state.0)?;
+    if let Some(v) = &scene.viscosity {
+        model("viscosity".into(), &v.0)?;
+    }
+    for (i, f) in scene.forces.iter().enumerate() {
+        model(format!("forces[{i}]"), &f.0)?;
+    }
+    model("boundary".into(), &scene.boundary.0)?;
+    model("integrator".into(), &scene.integrator.0)?;
+    for (i, p) in scene.probes.iter().enumerate() {
+        model(format!("probes[{i}]"), &p.0)?;
+    }
+    for (i, o) in scene.outputs.iter().enumerate() {
+        model(format!("outputs[{i}]"), &o.0)?;
+    }
+    Ok(())
+}
