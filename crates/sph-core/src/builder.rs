@@ -6,14 +6,12 @@ use crate::forces::body::{BodyForce, BodyForceModel, body_force};
 use crate::kernel::{Kernel, KernelKind};
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{Particles, build_neighbours, gather, scatter};
-use crate::schedule::{Phase, Seq, SphSet};
+use crate::schedule::{PhaseSchedules, SphSet};
 use crate::simulation::{SimClock, Simulation};
 use crate::timestep::{DtLimits, DtStats, StepCap, TimeStepControl, acoustic_limit, choose_dt, force_limit};
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
-use bevy_ecs::schedule::{ScheduleConfigs, SingleThreadedExecutor};
 use bevy_ecs::system::ScheduleSystem;
-use std::collections::BTreeMap;
 
 /// Physical and numerical constants every model may read, derived once from the scene.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
@@ -106,8 +104,7 @@ type Inserter = Box<dyn Fn(&mut EntityWorldMut) + Send + Sync>;
 /// [`Simulation`].
 pub struct SimBuilder<V: Vector> {
     world: World,
-    schedules: [Schedule; 4],
-    seq: BTreeMap<SphSet, usize>,
+    schedules: PhaseSchedules,
     config: SimConfig<V>,
     fluid: Vec<ParticleInit<V>>,
     walls: Vec<ParticleInit<V>>,
@@ -132,15 +129,7 @@ impl<V: Vector> SimBuilder<V> {
     /// A builder with the core systems (gather, neighbours, time step, diagnostics, scatter).
     pub fn new(config: SimConfig<V>) -> Self {
         let mut world = World::new();
-        let schedules = [Phase::Begin, Phase::Evaluate, Phase::Integrate, Phase::End].map(|phase| {
-            let mut s = Schedule::new(phase);
-            s.set_executor(SingleThreadedExecutor::new());
-            let sets: Vec<SphSet> = SphSet::ALL.into_iter().filter(|set| set.phase() == phase).collect();
-            for w in sets.windows(2) {
-                s.configure_sets(w[1].after(w[0]));
-            }
-            s
-        });
+        let schedules = PhaseSchedules::new();
         world.insert_resource(FluidProperties {
             rest_density: config.rest_density,
             sound_speed: config.sound_speed,
@@ -172,7 +161,6 @@ impl<V: Vector> SimBuilder<V> {
         let mut b = SimBuilder {
             world,
             schedules,
-            seq: BTreeMap::new(),
             config,
             fluid: Vec::new(),
             walls: Vec::new(),
@@ -220,16 +208,7 @@ impl<V: Vector> SimBuilder<V> {
 
     /// Adds systems to `set`; they run after every system added to `set` before them.
     pub fn add_systems<M>(&mut self, set: SphSet, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) -> &mut Self {
-        let k = self.seq.entry(set).or_insert(0);
-        let this = Seq(set, *k);
-        *k += 1;
-        let schedule = &mut self.schedules[phase_index(set.phase())];
-        schedule.configure_sets(this.in_set(set));
-        if this.1 > 0 {
-            schedule.configure_sets(this.after(Seq(set, this.1 - 1)));
-        }
-        let configs: ScheduleConfigs<ScheduleSystem> = systems.into_configs();
-        schedule.add_systems(configs.in_set(this));
+        self.schedules.add(set, systems);
         self
     }
 
@@ -365,14 +344,5 @@ impl<V: Vector> SimBuilder<V> {
             }
         }
         Simulation::new(self.world, self.schedules, self.stages, self.components)
-    }
-}
-
-pub(crate) fn phase_index(phase: Phase) -> usize {
-    match phase {
-        Phase::Begin => 0,
-        Phase::Evaluate => 1,
-        Phase::Integrate => 2,
-        Phase::End => 3,
     }
 }

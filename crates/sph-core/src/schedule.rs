@@ -13,7 +13,10 @@
 //! Boundaries come before forces (DESIGN.md lists them after): a wall model sets the wall
 //! state that the forces read. Systems in one set run in the order the models added them.
 
-use bevy_ecs::schedule::{ScheduleLabel, SystemSet};
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{ScheduleConfigs, ScheduleLabel, SingleThreadedExecutor};
+use bevy_ecs::system::ScheduleSystem;
+use std::collections::BTreeMap;
 
 /// A stage of the step. See the module documentation for the order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -94,4 +97,57 @@ impl SphSet {
 
 /// One position inside a set: systems added to the same set are chained in insertion order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub(crate) struct Seq(pub SphSet, pub usize);
+struct Seq(SphSet, usize);
+
+impl Phase {
+    /// Every phase in the order a step runs them.
+    pub const ALL: [Phase; 4] = [Phase::Begin, Phase::Evaluate, Phase::Integrate, Phase::End];
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// The four single-threaded phase schedules of a simulation (parallelism comes from rayon
+/// inside the systems, so bevy's multi-threaded executor would only compete with it).
+pub(crate) struct PhaseSchedules {
+    schedules: [Schedule; 4],
+    seq: BTreeMap<SphSet, usize>,
+}
+
+impl PhaseSchedules {
+    pub(crate) fn new() -> Self {
+        let schedules = Phase::ALL.map(|phase| {
+            let mut s = Schedule::new(phase);
+            s.set_executor(SingleThreadedExecutor::new());
+            let sets: Vec<SphSet> = SphSet::ALL.into_iter().filter(|set| set.phase() == phase).collect();
+            for w in sets.windows(2) {
+                s.configure_sets(w[1].after(w[0]));
+            }
+            s
+        });
+        PhaseSchedules { schedules, seq: BTreeMap::new() }
+    }
+
+    /// Adds systems to `set`, after every system added to `set` before them.
+    pub(crate) fn add<M>(&mut self, set: SphSet, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) {
+        let k = self.seq.entry(set).or_insert(0);
+        let this = Seq(set, *k);
+        *k += 1;
+        let schedule = &mut self.schedules[set.phase().index()];
+        schedule.configure_sets(this.in_set(set));
+        if this.1 > 0 {
+            schedule.configure_sets(this.after(Seq(set, this.1 - 1)));
+        }
+        let configs: ScheduleConfigs<ScheduleSystem> = systems.into_configs();
+        schedule.add_systems(configs.in_set(this));
+    }
+
+    pub(crate) fn run(&mut self, phase: Phase, world: &mut World) {
+        self.schedules[phase.index()].run(world);
+    }
+
+    pub(crate) fn get_mut(&mut self, phase: Phase) -> &mut Schedule {
+        &mut self.schedules[phase.index()]
+    }
+}

@@ -1,9 +1,9 @@
 //! A built simulation: the world and its four phase schedules, stepped headless.
 
-use crate::builder::{ComponentRecord, phase_index};
+use crate::builder::ComponentRecord;
 use crate::diagnostics::{Divergence, RunStatus};
 use crate::particles::{Particles, gather};
-use crate::schedule::{Phase, SphSet};
+use crate::schedule::{Phase, PhaseSchedules, SphSet};
 use crate::timestep::StepCap;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
@@ -48,7 +48,7 @@ pub struct SimClock {
 /// ```
 pub struct Simulation<V: Vector> {
     world: World,
-    schedules: [Schedule; 4],
+    schedules: PhaseSchedules,
     stages: usize,
     components: Vec<ComponentRecord>,
     initialized: bool,
@@ -56,7 +56,7 @@ pub struct Simulation<V: Vector> {
 }
 
 impl<V: Vector> Simulation<V> {
-    pub(crate) fn new(world: World, schedules: [Schedule; 4], stages: usize, components: Vec<ComponentRecord>) -> Self {
+    pub(crate) fn new(world: World, schedules: PhaseSchedules, stages: usize, components: Vec<ComponentRecord>) -> Self {
         Simulation { world, schedules, stages, components, initialized: false, _v: Default::default() }
     }
 
@@ -90,14 +90,13 @@ impl<V: Vector> Simulation<V> {
         &self.components
     }
 
-    /// Adds systems to a set after the model systems already there.
+    /// Adds systems to a set, after the systems already there.
     pub fn add_systems<M>(&mut self, set: SphSet, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) {
-        let schedule = &mut self.schedules[phase_index(set.phase())];
-        schedule.add_systems(systems.in_set(set));
+        self.schedules.add(set, systems);
     }
 
     fn run(&mut self, phase: Phase) {
-        self.schedules[phase_index(phase)].run(&mut self.world);
+        self.schedules.run(phase, &mut self.world);
     }
 
     fn status(&self) -> Result<(), Divergence> {
@@ -143,25 +142,36 @@ impl<V: Vector> Simulation<V> {
         self.status()
     }
 
+    /// Whether the simulated time has reached `t_end`.
+    pub fn reached(&self, t_end: f64) -> bool {
+        self.time() >= t_end * (1.0 - 1e-12)
+    }
+
+    /// One step, shortened if needed so as not to pass `t_end`.
+    pub fn step_towards(&mut self, t_end: f64) -> Result<(), Divergence> {
+        let remaining = t_end - self.time();
+        self.world.resource_mut::<StepCap>().0 = Some(remaining);
+        let result = self.step();
+        self.world.resource_mut::<StepCap>().0 = None;
+        result
+    }
+
     /// Steps until the simulated time reaches `t_end` (the last step is shortened to land on
     /// it), calling `after_step` after each step.
     pub fn run_until(&mut self, t_end: f64, mut after_step: impl FnMut(&World)) -> Result<(), Divergence> {
         self.initialize()?;
-        while self.time() < t_end * (1.0 - 1e-12) {
-            let remaining = t_end - self.time();
-            self.world.resource_mut::<StepCap>().0 = Some(remaining);
-            self.step()?;
+        while !self.reached(t_end) {
+            self.step_towards(t_end)?;
             after_step(&self.world);
         }
-        self.world.resource_mut::<StepCap>().0 = None;
         Ok(())
     }
 
     /// The systems of each phase in execution order, with short type names.
     pub fn schedule_listing(&mut self) -> Vec<(Phase, String)> {
         let mut out = Vec::new();
-        for phase in [Phase::Begin, Phase::Evaluate, Phase::Integrate, Phase::End] {
-            let schedule = &mut self.schedules[phase_index(phase)];
+        for phase in Phase::ALL {
+            let schedule = self.schedules.get_mut(phase);
             schedule.initialize(&mut self.world).expect("schedule builds");
             if let Ok(systems) = schedule.systems() {
                 for (_, system) in systems {

@@ -1,1 +1,34 @@
-//! placeholder
+//! # sph-io
+//!
+//! What a run writes: VTK XML frames and a `.pvd` collection for ParaView ([`vtk`]), probe
+//! series as CSV ([`probe_csv`]) and `summary.json` ([`summary`]). Every file is written
+//! atomically or appended and flushed, so nothing already written is lost when a run stops.
+
+pub mod atomic;
+pub mod probe_csv;
+pub mod status;
+pub mod summary;
+pub mod vtk;
+
+pub use status::OutputStatus;
+pub use summary::Summary;
+pub use vtk::VtkOutput;
+
+use sph_core::model::Registry;
+use sph_core::schedule::SphSet;
+use sph_core::simulation::Simulation;
+use sph_core::vector::Vector;
+use std::path::PathBuf;
+
+/// Registers the output models of this crate.
+pub fn register(r: &mut Registry) {
+    r.register::<VtkOutput>();
+}
+
+/// Adds the probe CSV writer, writing under `run_dir`, as the last output system.
+pub fn attach_probe_files<V: Vector>(sim: &mut Simulation<V>, run_dir: PathBuf) {
+    let world = sim.world_mut();
+    world.get_resource_or_insert_with(OutputStatus::default);
+    world.insert_resource(probe_csv::ProbeFiles::new(run_dir));
+    sim.add_systems(SphSet::Output, probe_csv::write_probe_rows);
+}

@@ -1,0 +1,87 @@
+//! `sph check` and `sph inspect`.
+
+use crate::{EXIT_OK, InspectArgs, SceneArgs, bad_input, load};
+use sph_core::model::Registry;
+use sph_scene::{AnySimulation, BuildOptions, with_sim};
+
+/// Validates and builds the scene without running or writing anything.
+pub fn check(args: &SceneArgs, registry: &Registry) -> u8 {
+    let scene = match load(args, registry) {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
+    let opts = BuildOptions { run_dir: Some(std::env::temp_dir()) };
+    match sph_scene::build(&scene, &opts) {
+        Ok(sim) => {
+            let (nf, nw) = counts(&sim);
+            println!(
+                "{}: ok ({}D, {nf} fluid and {nw} wall particles, end time {} s)",
+                args.scene.display(),
+                scene.dimension,
+                scene.end_time
+            );
+            EXIT_OK
+        }
+        Err(e) => bad_input(e),
+    }
+}
+
+fn counts(sim: &AnySimulation) -> (usize, usize) {
+    use sph_core::components::{Fluid, Wall};
+    with_sim!(sim, s => {
+        let w = s.world();
+        let nf = w.iter_entities().filter(|e| e.contains::<Fluid>()).count();
+        let nw = w.iter_entities().filter(|e| e.contains::<Wall>()).count();
+        (nf, nw)
+    })
+}
+
+/// Prints the ordered systems, the components per particle kind and bytes per particle, or
+/// the resolved scene as RON.
+pub fn inspect(args: &InspectArgs, registry: &Registry) -> u8 {
+    let scene = match load(&args.scene, registry) {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
+    if args.resolved {
+        println!("{}", sph_scene::to_ron(&scene));
+        return EXIT_OK;
+    }
+    let opts = BuildOptions { run_dir: Some(std::env::temp_dir()) };
+    let mut sim = match sph_scene::build(&scene, &opts) {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
+    let (nf, nw) = counts(&sim);
+    print!("{}", report(&mut sim, nf, nw));
+    EXIT_OK
+}
+
+/// The text of `sph inspect`.
+pub fn report(sim: &mut AnySimulation, nf: usize, nw: usize) -> String {
+    with_sim!(sim, s => {
+        if let Err(e) = s.initialize() {
+            eprintln!("warning: the initial state already fails the checks: {e}");
+        }
+        let mut out = format!("particles: {nf} fluid, {nw} wall\nforce evaluations per step: {}\n\nschedule:\n", s.stages());
+        let mut last = None;
+        for (phase, name) in s.schedule_listing() {
+            if last != Some(phase) {
+                out.push_str(&format!("  {phase:?}\n"));
+                last = Some(phase);
+            }
+            out.push_str(&format!("    {name}\n"));
+        }
+        out.push_str("\ncomponents (bytes; carried by):\n");
+        for c in s.components() {
+            let who = match (c.fluid, c.wall) {
+                (true, true) => "fluid, wall",
+                (true, false) => "fluid",
+                _ => "wall",
+            };
+            out.push_str(&format!("  {:<24} {:>3}  {who}\n", c.name, c.bytes));
+        }
+        out.push_str(&format!("\nbytes per particle: {:.1}\n", s.bytes_per_particle()));
+        out
+    })
+}

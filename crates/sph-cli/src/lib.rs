@@ -1,0 +1,117 @@
+//! # sph-cli
+//!
+//! The `sph` command: `run`, `check` and `inspect` a scene. A user crate that adds models
+//! makes its own command with them:
+//!
+//! ```no_run
+//! let mut registry = sph_cli::default_registry();
+//! // registry.register::<MyDrag>();
+//! std::process::ExitCode::from(sph_cli::main_with(registry));
+//! ```
+//!
+//! Exit codes: 0 when the command succeeds, 1 when a run diverges (with a diagnosis), 2 for
+//! bad input (nothing is written then).
+
+mod inspect;
+mod progress;
+mod run;
+
+use clap::{Args, Parser, Subcommand};
+use sph_core::model::Registry;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Weakly compressible SPH simulations from RON scenes.
+#[derive(Parser, Debug)]
+#[command(name = "sph", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scene: frames, probes and summary.json in the output folder.
+    Run(RunArgs),
+    /// Check a scene without running it.
+    Check(SceneArgs),
+    /// Print the resolved schedule, the components per particle and bytes per particle.
+    Inspect(InspectArgs),
+}
+
+/// A scene and overrides of its fields.
+#[derive(Args, Debug, Clone)]
+pub struct SceneArgs {
+    /// The scene file (RON).
+    pub scene: PathBuf,
+    /// Override a scene field: PATH=VALUE, e.g. resolution.dx=0.005 (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Arguments of `sph run`.
+#[derive(Args, Debug, Clone)]
+pub struct RunArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Output folder (default: the scene's output.dir, else out/<scene name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Simulated time to stop at, instead of the scene's end_time (s).
+    #[arg(long)]
+    end: Option<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print nothing but errors.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Arguments of `sph inspect`.
+#[derive(Args, Debug, Clone)]
+pub struct InspectArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Print the resolved scene (defaults and overrides applied) as RON instead.
+    #[arg(long)]
+    resolved: bool,
+}
+
+/// The built-in models of sph-core and sph-io.
+pub fn default_registry() -> Registry {
+    let mut r = Registry::with_builtins();
+    sph_io::register(&mut r);
+    r
+}
+
+/// Exit code of a successful command.
+pub const EXIT_OK: u8 = 0;
+/// Exit code of a run that diverged.
+pub const EXIT_DIVERGED: u8 = 1;
+/// Exit code of bad input.
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+/// Parses the command line and runs the command with the models of `registry`.
+pub fn main_with(registry: Registry) -> ExitCode {
+    let cli = Cli::parse();
+    let code = match cli.command {
+        Command::Run(args) => run::run(&args, &registry),
+        Command::Check(args) => inspect::check(&args, &registry),
+        Command::Inspect(args) => inspect::inspect(&args, &registry),
+    };
+    ExitCode::from(code)
+}
+
+/// Reads the scene and applies the overrides.
+pub(crate) fn load(args: &SceneArgs, registry: &Registry) -> Result<sph_scene::Scene, sph_scene::SceneError> {
+    let scene = sph_scene::parse_file(&args.scene, registry)?;
+    let scene = sph_scene::apply_overrides(&scene, &args.set, registry)?;
+    sph_scene::validate(&scene)?;
+    Ok(scene)
+}
+
+pub(crate) fn bad_input(e: impl std::fmt::Display) -> u8 {
+    eprintln!("error: {e}");
+    EXIT_BAD_INPUT
+}

@@ -1,0 +1,136 @@
+//! `sph run`.
+
+use crate::progress::Progress;
+use crate::{EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_OK, RunArgs, bad_input, load};
+use sph_core::diagnostics::Divergence;
+use sph_core::model::Registry;
+use sph_core::particles::Particles;
+use sph_core::simulation::Simulation;
+use sph_core::timestep::DtStats;
+use sph_core::vector::Vector;
+use sph_io::summary::{DivergenceSummary, DtSummary};
+use sph_io::{OutputStatus, Summary};
+use sph_scene::{BuildOptions, Scene, with_sim};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The output folder: `--out`, else the scene's `output.dir`, else `out/<scene stem>`.
+fn output_dir(args: &RunArgs, scene: &Scene) -> PathBuf {
+    if let Some(out) = &args.out {
+        return out.clone();
+    }
+    if let Some(dir) = &scene.output.dir {
+        return PathBuf::from(dir);
+    }
+    let stem = args.scene.scene.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
+    Path::new("out").join(stem)
+}
+
+/// Runs a scene to its end time; see the crate documentation for exit codes.
+pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
+    let start = Instant::now();
+    let mut scene = match load(&args.scene, registry) {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
+    if let Some(end) = args.end {
+        if !(end.is_finite() && end > 0.0) {
+            return bad_input(format!("--end {end}: expected a finite end time > 0 s"));
+        }
+        scene.end_time = end;
+    }
+    if let Some(n) = args.threads {
+        if n == 0 {
+            return bad_input("--threads 0: expected at least 1 thread");
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            return bad_input(format!("--threads {n}: {e}"));
+        }
+    }
+    let dir = output_dir(args, &scene);
+    let opts = BuildOptions { run_dir: Some(dir.clone()) };
+    let mut sim = match sph_scene::build(&scene, &opts) {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
+    if let Err(e) = std::fs::create_dir_all(&dir) {
+        return bad_input(format!("cannot create the output folder {}: {e}", dir.display()));
+    }
+    with_sim!(&mut sim, s => drive(s, &scene, &dir, args, start))
+}
+
+fn drive<V: Vector>(sim: &mut Simulation<V>, scene: &Scene, dir: &Path, args: &RunArgs, start: Instant) -> u8 {
+    sph_io::attach_probe_files(sim, dir.to_path_buf());
+    let end = scene.end_time;
+    let quiet = args.quiet;
+    let mut progress = Progress::new(end, quiet);
+    let loop_start = Instant::now();
+    let mut outcome: Result<(), Divergence> = sim.initialize();
+    let mut io_error = sim.world().resource::<OutputStatus>().error.clone();
+    while outcome.is_ok() && io_error.is_none() && !sim.reached(end) {
+        outcome = sim.step_towards(end);
+        io_error = sim.world().resource::<OutputStatus>().error.clone();
+        progress.update(sim.time(), sim.steps());
+    }
+    let loop_seconds = loop_start.elapsed().as_secs_f64();
+    progress.finish();
+    let parts = sim.world().resource::<Particles<V>>();
+    let (nf, nw) = (parts.n_fluid, parts.len() - parts.n_fluid);
+    let stats = *sim.world().resource::<DtStats>();
+    let steps = sim.steps();
+    let divergence = outcome.as_ref().err().map(|d| DivergenceSummary {
+        step: d.step,
+        time: d.time,
+        particle: d.particle,
+        kind: d.kind.to_string(),
+        position: d.position,
+        quantity: d.quantity.to_string(),
+        value: d.value,
+        accepted: d.accepted.clone(),
+        message: d.to_string(),
+    });
+    let summary = Summary {
+        scene: args.scene.scene.display().to_string(),
+        dimension: V::DIM,
+        fluid_particles: nf,
+        boundary_particles: nw,
+        steps,
+        simulated_time: sim.time(),
+        wall_seconds: start.elapsed().as_secs_f64(),
+        loop_seconds,
+        particle_steps_per_second: if loop_seconds > 0.0 { nf as f64 * steps as f64 / loop_seconds } else { 0.0 },
+        wall_seconds_per_simulated_second: if sim.time() > 0.0 { loop_seconds / sim.time() } else { 0.0 },
+        dt: DtSummary { min: if stats.count > 0 { stats.min } else { 0.0 }, mean: stats.mean(), max: stats.max },
+        bytes_per_particle: sim.bytes_per_particle(),
+        threads: rayon::current_num_threads(),
+        status: if outcome.is_ok() && io_error.is_none() { "completed" } else if outcome.is_err() { "diverged" } else { "output-error" }.to_string(),
+        divergence,
+        resolved_scene: serde_json::to_value(scene).expect("scenes serialise"),
+    };
+    if let Err(e) = summary.write(dir) {
+        eprintln!("error: cannot write {}: {e}", dir.join("summary.json").display());
+        return EXIT_BAD_INPUT;
+    }
+    if let Some(e) = io_error {
+        eprintln!("error: {e}");
+        return EXIT_BAD_INPUT;
+    }
+    match outcome {
+        Ok(()) => {
+            if !quiet {
+                eprintln!(
+                    "completed: {nf} fluid + {nw} wall particles, {steps} steps to t = {:.4} s in {loop_seconds:.2} s ({:.3e} particle-steps/s); output in {}",
+                    sim.time(),
+                    summary.particle_steps_per_second,
+                    dir.display()
+                );
+            }
+            EXIT_OK
+        }
+        Err(d) => {
+            eprintln!("error: {d}");
+            eprintln!("the last good frame and all probe samples before it are kept in {}", dir.display());
+            EXIT_DIVERGED
+        }
+    }
+}

@@ -1,0 +1,84 @@
+//! `summary.json`: what a run did, for scripts and schedulers (see DESIGN.md's contract).
+
+use crate::atomic::write_atomic;
+use serde::Serialize;
+use std::path::Path;
+
+/// Statistics of the time steps (s).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct DtSummary {
+    /// Smallest step.
+    pub min: f64,
+    /// Mean step.
+    pub mean: f64,
+    /// Largest step.
+    pub max: f64,
+}
+
+/// The divergence, when the run diverged.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct DivergenceSummary {
+    /// Step.
+    pub step: u64,
+    /// Time (s).
+    pub time: f64,
+    /// Particle id.
+    pub particle: u32,
+    /// "fluid" or "wall".
+    pub kind: String,
+    /// Position.
+    pub position: [f64; 3],
+    /// Quantity that went wrong.
+    pub quantity: String,
+    /// Its value.
+    pub value: f64,
+    /// The accepted range.
+    pub accepted: String,
+    /// The message printed.
+    pub message: String,
+}
+
+/// The contents of `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// The scene file.
+    pub scene: String,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// Fluid particles.
+    pub fluid_particles: usize,
+    /// Wall particles.
+    pub boundary_particles: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time reached (s).
+    pub simulated_time: f64,
+    /// Wall-clock seconds of the whole command.
+    pub wall_seconds: f64,
+    /// Wall-clock seconds of the stepping loop.
+    pub loop_seconds: f64,
+    /// Fluid particles x steps / loop seconds.
+    pub particle_steps_per_second: f64,
+    /// Wall seconds of the loop per simulated second.
+    pub wall_seconds_per_simulated_second: f64,
+    /// Time-step statistics.
+    pub dt: DtSummary,
+    /// Bytes per particle (components and contiguous arrays).
+    pub bytes_per_particle: f64,
+    /// Rayon worker threads.
+    pub threads: usize,
+    /// "completed" or "diverged".
+    pub status: String,
+    /// Where and why the run diverged.
+    pub divergence: Option<DivergenceSummary>,
+    /// The scene after defaults and overrides.
+    pub resolved_scene: serde_json::Value,
+}
+
+impl Summary {
+    /// Writes `dir/summary.json` atomically.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).expect("the summary serialises");
+        write_atomic(&dir.join("summary.json"), text.as_bytes())
+    }
+}

@@ -1,0 +1,133 @@
+//! ParaView output: one VTK XML unstructured-grid file per frame (`frames/frame_NNNNNN.vtu`,
+//! one vertex cell per particle) and a `frames.pvd` collection that ParaView opens as a time
+//! series. Point data: `velocity`, `density`, `pressure`, `kind` (0 fluid, 1 wall) and `id`.
+
+use crate::atomic::write_atomic;
+use crate::status::OutputStatus;
+use bevy_ecs::prelude::*;
+use serde::{Deserialize, Serialize};
+use sph_core::builder::{OutputInterval, RunDirectory, SimBuilder};
+use sph_core::model::{BuildError, Model, ParamError, Slot};
+use sph_core::particles::Particles;
+use sph_core::probes::Cadence;
+use sph_core::schedule::SphSet;
+use sph_core::simulation::SimClock;
+use sph_core::vector::Vector;
+use std::path::{Path, PathBuf};
+use vtkio::model::*;
+
+/// VTK frames every `every` seconds (default: the scene's output interval).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VtkOutput {
+    /// Interval (s).
+    #[serde(default)]
+    pub every: Option<f64>,
+}
+
+/// Frames written so far.
+#[derive(Resource, Debug)]
+pub struct VtkSeries {
+    dir: PathBuf,
+    cadence: Cadence,
+    frames: Vec<(f64, String)>,
+}
+
+impl Model for VtkOutput {
+    const NAME: &'static str = "Vtk";
+    const SLOT: Slot = Slot::Output;
+    fn validate(&self) -> Result<(), ParamError> {
+        match self.every {
+            Some(e) => ParamError::check_above("every", e, 0.0),
+            None => Ok(()),
+        }
+    }
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        let world = b.world_mut();
+        let Some(dir) = world.get_resource::<RunDirectory>().map(|d| d.0.clone()) else {
+            return Err(BuildError::Requires { model: "Vtk output".into(), needs: "a run directory".into() });
+        };
+        let every = self.every.unwrap_or(world.resource::<OutputInterval>().0);
+        world.get_resource_or_insert_with(OutputStatus::default);
+        b.insert_resource(VtkSeries { dir, cadence: Cadence::new(every), frames: Vec::new() });
+        b.add_systems(SphSet::Output, write_vtk_frame::<V>);
+        Ok(())
+    }
+}
+
+/// The `.vtu` document of the current particle state.
+pub fn frame_document<V: Vector>(parts: &Particles<V>, time: f64) -> Vtk {
+    let n = parts.len();
+    let points: Vec<f64> = parts.pos.iter().flat_map(|x| x.to_array3()).collect();
+    let velocity: Vec<f64> = parts.vel.iter().flat_map(|v| v.to_array3()).collect();
+    let kind: Vec<i32> = (0..n).map(|i| if parts.is_fluid(i) { 0 } else { 1 }).collect();
+    let piece = UnstructuredGridPiece {
+        points: IOBuffer::F64(points),
+        cells: Cells {
+            cell_verts: VertexNumbers::XML {
+                connectivity: (0..n as u64).collect(),
+                offsets: (1..=n as u64).collect(),
+            },
+            types: vec![CellType::Vertex; n],
+        },
+        data: Attributes {
+            point: vec![
+                Attribute::vectors("velocity").with_data(velocity),
+                Attribute::scalars("density", 1).with_data(parts.rho.clone()),
+                Attribute::scalars("pressure", 1).with_data(parts.p.clone()),
+                Attribute::scalars("kind", 1).with_data(kind),
+                Attribute::scalars("id", 1).with_data(parts.id.clone()),
+            ],
+            cell: vec![],
+        },
+    };
+    Vtk {
+        version: Version::new((1, 0)),
+        title: format!("sph frame at t = {time}"),
+        byte_order: ByteOrder::LittleEndian,
+        data: DataSet::inline(piece),
+        file_path: None,
+    }
+}
+
+fn pvd(frames: &[(f64, String)]) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for (t, file) in frames {
+        s.push_str(&format!("    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"));
+    }
+    s.push_str("  </Collection>\n</VTKFile>\n");
+    s
+}
+
+fn write_frame<V: Vector>(dir: &Path, index: usize, parts: &Particles<V>, time: f64) -> Result<String, String> {
+    let name = format!("frames/frame_{index:06}.vtu");
+    let mut bytes = Vec::new();
+    frame_document(parts, time).write_xml(&mut bytes).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join(&name), &bytes).map_err(|e| e.to_string())?;
+    Ok(name)
+}
+
+/// Writes a frame when one is due and rewrites the collection.
+pub fn write_vtk_frame<V: Vector>(
+    parts: Res<Particles<V>>,
+    clock: Res<SimClock>,
+    mut series: ResMut<VtkSeries>,
+    mut status: ResMut<OutputStatus>,
+) {
+    if status.error.is_some() || !series.cadence.due(clock.time) {
+        return;
+    }
+    let index = series.frames.len();
+    match write_frame(&series.dir, index, &parts, clock.time) {
+        Ok(name) => {
+            series.frames.push((clock.time, name));
+            let path = series.dir.join("frames.pvd");
+            if let Err(e) = write_atomic(&path, pvd(&series.frames).as_bytes()) {
+                status.fail(&path, e);
+            }
+        }
+        Err(e) => status.fail(&series.dir.join("frames"), e),
+    }
+}
