@@ -4,7 +4,7 @@ use crate::components::*;
 use crate::diagnostics::{RunStatus, check_divergence};
 use crate::forces::body::{BodyForce, BodyForceModel, body_force};
 use crate::kernel::{Kernel, KernelKind};
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::{NeighbourGrid, NeighbourList, build_neighbour_list};
 use crate::particles::{Particles, build_neighbours, gather, scatter};
 use crate::schedule::{PhaseSchedules, SphSet};
 use crate::simulation::{SimClock, Simulation};
@@ -142,6 +142,7 @@ impl<V: Vector> SimBuilder<V> {
         world.insert_resource(OutputInterval(config.output_interval));
         world.insert_resource(Particles::<V>::default());
         world.insert_resource(NeighbourGrid::<V>::new(config.kernel.support() * config.h, config.domain));
+        world.insert_resource(NeighbourList::default());
         world.insert_resource(SimClock::default());
         world.insert_resource(DtLimits::default());
         world.insert_resource(DtStats::default());
@@ -175,6 +176,7 @@ impl<V: Vector> SimBuilder<V> {
         b.add_systems(SphSet::TimeStep, (acoustic_limit::<V>, force_limit::<V>));
         b.add_systems(SphSet::ChooseDt, choose_dt);
         b.add_systems(SphSet::Neighbours, build_neighbours::<V>);
+        crate::with_kernel!(b.config.kernel, K => b.add_systems(SphSet::Neighbours, build_neighbour_list::<V, K>));
         b.add_systems(SphSet::Diagnostics, check_divergence::<V>);
         b.add_systems(SphSet::Scatter, scatter::<V>.run_if(crate::diagnostics::healthy));
         if b.config.gravity != V::ZERO {
@@ -218,9 +220,20 @@ impl<V: Vector> SimBuilder<V> {
         self.add_systems(SphSet::Forces, body_force::<V, F>)
     }
 
+    fn record<C>(&mut self, fluid: bool, wall: bool) {
+        let r = record::<C>(fluid, wall);
+        match self.components.iter_mut().find(|c| c.name == r.name) {
+            Some(c) => {
+                c.fluid |= fluid;
+                c.wall |= wall;
+            }
+            None => self.components.push(r),
+        }
+    }
+
     /// Attaches component `c` to every fluid particle.
     pub fn fluid_component<C: Component + Clone>(&mut self, c: C) -> &mut Self {
-        self.components.push(record::<C>(true, false));
+        self.record::<C>(true, false);
         self.fluid_extra.push(Box::new(move |e| {
             e.insert(c.clone());
         }));
@@ -229,7 +242,7 @@ impl<V: Vector> SimBuilder<V> {
 
     /// Attaches component `c` to every wall particle.
     pub fn wall_component<C: Component + Clone>(&mut self, c: C) -> &mut Self {
-        self.components.push(record::<C>(false, true));
+        self.record::<C>(false, true);
         self.wall_extra.push(Box::new(move |e| {
             e.insert(c.clone());
         }));

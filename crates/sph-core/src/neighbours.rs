@@ -11,8 +11,11 @@
 //! Each particle visits its neighbours in a fixed order (cell by cell, then by index), so sums
 //! over neighbours are bit-identical for any number of threads.
 
+use crate::kernel::{Kernel, KernelShape};
+use crate::particles::Particles;
 use crate::vector::Vector;
-use bevy_ecs::resource::Resource;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
 
 /// A cell grid over a set of positions, built by a counting sort of particle indices.
 #[derive(Resource, Debug, Clone)]
@@ -196,6 +199,85 @@ impl<V: Vector> NeighbourGrid<V> {
             counts[c] += 1;
         }
     }
+}
+
+/// Particles per block of a [`NeighbourList`]; blocks are built in parallel.
+const BLOCK: usize = 512;
+
+#[derive(Debug, Default, Clone)]
+struct ListBlock {
+    start: Vec<u32>,
+    nb: Vec<u32>,
+    f: Vec<f64>,
+}
+
+/// Every particle's neighbours within the kernel support, with the kernel gradient factor
+/// `F_ab = (dW/dr)(r_ab) / r_ab`, so that `grad_a W_ab = F_ab r_ab` (zero for coincident
+/// particles). Built once per evaluation from the [`NeighbourGrid`], so the pair systems of
+/// that evaluation visit only true neighbours and evaluate no kernel. Neighbours are listed in
+/// the grid's fixed order. Buffers are reused from step to step.
+#[derive(Resource, Debug, Default, Clone)]
+pub struct NeighbourList {
+    blocks: Vec<ListBlock>,
+}
+
+impl NeighbourList {
+    /// Neighbour indices of particle `a` and their gradient factors.
+    #[inline(always)]
+    pub fn of(&self, a: usize) -> (&[u32], &[f64]) {
+        let block = &self.blocks[a / BLOCK];
+        let i = a % BLOCK;
+        let range = block.start[i] as usize..block.start[i + 1] as usize;
+        (&block.nb[range.clone()], &block.f[range])
+    }
+
+    /// Calls `f(b, r_ab, F_ab)` for every neighbour `b` of `a`; `r_ab = x_a - x_b`.
+    #[inline(always)]
+    pub fn for_each<V: Vector>(&self, pos: &[V], a: usize, mut f: impl FnMut(usize, V, f64)) {
+        let (nb, fs) = self.of(a);
+        let xa = pos[a];
+        for (&b, &fab) in nb.iter().zip(fs) {
+            let b = b as usize;
+            f(b, xa - pos[b], fab);
+        }
+    }
+
+    /// Total number of (ordered) pairs.
+    pub fn pairs(&self) -> usize {
+        self.blocks.iter().map(|b| b.nb.len()).sum()
+    }
+
+    /// Rebuilds the list for `pos` from `grid` (which must be built on `pos`).
+    pub fn build<V: Vector, K: KernelShape>(&mut self, grid: &NeighbourGrid<V>, kernel: &Kernel<K>, pos: &[V]) {
+        let n = pos.len();
+        let n_blocks = n.div_ceil(BLOCK);
+        self.blocks.resize_with(n_blocks, ListBlock::default);
+        self.blocks.par_iter_mut().enumerate().for_each(|(k, block)| {
+            let range = k * BLOCK..((k + 1) * BLOCK).min(n);
+            block.start.clear();
+            block.nb.clear();
+            block.f.clear();
+            block.start.push(0);
+            for a in range {
+                grid.for_each_neighbour(pos, a, |b, _, r2| {
+                    let r = r2.sqrt();
+                    block.nb.push(b as u32);
+                    block.f.push(if r > 0.0 { kernel.dw_dr(r) / r } else { 0.0 });
+                });
+                block.start.push(block.nb.len() as u32);
+            }
+        });
+    }
+}
+
+/// Rebuilds the [`NeighbourList`] of the current evaluation.
+pub fn build_neighbour_list<V: Vector, K: KernelShape>(
+    parts: Res<Particles<V>>,
+    grid: Res<NeighbourGrid<V>>,
+    kernel: Res<Kernel<K>>,
+    mut list: ResMut<NeighbourList>,
+) {
+    list.build(&grid, &kernel, &parts.pos);
 }
 
 /// Component-wise bounding box of `pos` (a unit box at the origin when empty).

@@ -34,6 +34,7 @@ pub fn parse_file(path: &Path, registry: &Registry) -> Result<Scene, SceneError>
 pub fn to_ron(scene: &Scene) -> String {
     let pretty = ron::ser::PrettyConfig::new()
         .struct_names(false)
+        .compact_arrays(true)
         .extensions(Extensions::IMPLICIT_SOME | Extensions::UNWRAP_VARIANT_NEWTYPES);
     ron::ser::to_string_pretty(scene, pretty).expect("every scene value serialises")
 }

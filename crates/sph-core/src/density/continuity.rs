@@ -10,9 +10,8 @@
 
 use crate::builder::{FluidProperties, Gravity, SimBuilder};
 use crate::eos::TaitEos;
-use crate::kernel::{Kernel, KernelShape};
 use crate::model::{BuildError, Model, ParamError, Slot};
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
 use crate::schedule::SphSet;
 use crate::vector::Vector;
@@ -72,7 +71,7 @@ impl Model for ContinuityDensity {
         };
         b.insert_resource(ContinuityConfig { diffusion: self.diffusion, tait_b: hydro.0, gamma: hydro.1 });
         b.use_density_rate();
-        crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Density, continuity::<V, K>));
+        b.add_systems(SphSet::Density, continuity::<V>);
         Ok(())
     }
 }
@@ -89,17 +88,16 @@ pub struct ContinuityConfig {
 }
 
 /// Density rate of every particle from the continuity equation plus diffusion.
-pub fn continuity<V: Vector, K: KernelShape>(
+pub fn continuity<V: Vector>(
     mut parts: ResMut<Particles<V>>,
-    grid: Res<NeighbourGrid<V>>,
-    kernel: Res<Kernel<K>>,
+    list: Res<NeighbourList>,
     cfg: Res<ContinuityConfig>,
     props: Res<FluidProperties>,
     gravity: Res<Gravity<V>>,
 ) {
     let p = &mut *parts;
     let (pos, vel, mass, rho, nf) = (&p.pos, &p.vel, &p.mass, &p.rho, p.n_fluid);
-    let h = kernel.h();
+    let h = props.h;
     let eta2 = 0.01 * h * h;
     let rho0 = props.rest_density;
     let (delta, fourtakas) = match cfg.diffusion {
@@ -114,22 +112,41 @@ pub fn continuity<V: Vector, K: KernelShape>(
         let (va, rho_a) = (vel[a], rho[a]);
         let fluid_a = a < nf;
         let (mut d, mut diff) = (0.0, 0.0);
-        grid.for_each_neighbour(pos, a, |b, r_ab, r2| {
-            let r = r2.sqrt();
-            if r <= 0.0 {
-                return;
-            }
-            let dw = kernel.dw_dr(r);
-            let grad = r_ab * (dw / r);
-            d += mass[b] * (va - vel[b]).dot(grad);
+        list.for_each(pos, a, |b, r_ab, f| {
+            d += mass[b] * f * (va - vel[b]).dot(r_ab);
             if diffuse && fluid_a && b < nf {
                 let mut psi = rho_a - rho[b];
                 if fourtakas {
-                    psi -= rho0 * ((1.0 + hydro * g.dot(r_ab)).powf(inv_gamma) - 1.0);
+                    psi -= rho0 * (pow_1p(hydro * g.dot(r_ab), inv_gamma) - 1.0);
                 }
-                diff += 2.0 * psi * r * dw / (r2 + eta2) * mass[b] / rho[b];
+                // r dW/dr = F r^2.
+                let r2 = r_ab.length_squared();
+                diff += 2.0 * psi * f * r2 / (r2 + eta2) * mass[b] / rho[b];
             }
         });
         *out = d + coef * diff;
     });
+}
+
+/// `(1 + x)^e`: a third-order Taylor series for `|x| < 1e-3` (relative error below 1e-12,
+/// and the hydrostatic `x = rho0 g . r_ab / B` is of order 1e-4), `powf` otherwise.
+#[inline(always)]
+fn pow_1p(x: f64, e: f64) -> f64 {
+    if x.abs() < 1e-3 {
+        1.0 + e * x * (1.0 + 0.5 * (e - 1.0) * x * (1.0 + (e - 2.0) / 3.0 * x))
+    } else {
+        (1.0 + x).powf(e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn pow_1p_matches_powf() {
+        for x in [-9e-4, -1e-5, 0.0, 3e-6, 2e-4, 9.9e-4, 0.01, -0.2] {
+            let e = 1.0 / 7.0;
+            let exact = (1.0f64 + x).powf(e);
+            assert!((super::pow_1p(x, e) - exact).abs() < 1e-13, "x = {x}");
+        }
+    }
 }

@@ -4,9 +4,8 @@
 //! `rho_ab = (rho_a + rho_b) / 2`; zero for receding pairs.
 
 use crate::builder::{FluidProperties, SimBuilder};
-use crate::kernel::{Kernel, KernelShape};
 use crate::model::{BuildError, Model, ParamError, Slot};
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
 use crate::schedule::SphSet;
 use crate::vector::Vector;
@@ -34,32 +33,31 @@ impl Model for ArtificialViscosity {
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
         b.insert_resource(*self);
-        crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Forces, artificial_viscosity::<V, K>));
+        b.add_systems(SphSet::Forces, artificial_viscosity::<V>);
         Ok(())
     }
 }
 
 /// Adds the artificial-viscosity acceleration to every fluid particle.
-pub fn artificial_viscosity<V: Vector, K: KernelShape>(
+pub fn artificial_viscosity<V: Vector>(
     mut parts: ResMut<Particles<V>>,
-    grid: Res<NeighbourGrid<V>>,
-    kernel: Res<Kernel<K>>,
+    list: Res<NeighbourList>,
     visc: Res<ArtificialViscosity>,
     props: Res<FluidProperties>,
 ) {
     let p = &mut *parts;
     let (pos, vel, mass, rho) = (&p.pos, &p.vel, &p.mass, &p.rho);
-    let h = kernel.h();
+    let h = props.h;
     let eta2 = 0.01 * h * h;
     let (alpha_c, beta) = (visc.alpha * props.sound_speed, visc.beta);
     p.acc.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, acc)| {
         let mut s = V::ZERO;
-        grid.for_each_neighbour(pos, a, |b, r_ab, r2| {
+        list.for_each(pos, a, |b, r_ab, f| {
             let vr = (vel[a] - vel[b]).dot(r_ab);
             if vr < 0.0 {
-                let mu = h * vr / (r2 + eta2);
+                let mu = h * vr / (r_ab.length_squared() + eta2);
                 let pi = (-alpha_c * mu + beta * mu * mu) / (0.5 * (rho[a] + rho[b]));
-                s -= kernel.grad_w(r_ab, r2.sqrt()) * (mass[b] * pi);
+                s -= r_ab * (f * mass[b] * pi);
             }
         });
         *acc += s;

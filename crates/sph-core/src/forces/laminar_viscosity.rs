@@ -4,9 +4,8 @@
 //! Adds the viscous time-step limit `dt <= 0.125 h^2 / nu`.
 
 use crate::builder::SimBuilder;
-use crate::kernel::{Kernel, KernelShape};
 use crate::model::{BuildError, Model, ParamError, Slot};
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
 use crate::schedule::SphSet;
 use crate::timestep::DtLimits;
@@ -32,7 +31,7 @@ impl Model for LaminarViscosity {
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
         b.insert_resource(*self);
         b.add_systems(SphSet::TimeStep, viscous_limit::<V>);
-        crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Forces, laminar_viscosity::<V, K>));
+        b.add_systems(SphSet::Forces, laminar_viscosity::<V>);
         Ok(())
     }
 }
@@ -49,23 +48,23 @@ pub fn viscous_limit<V: Vector>(
 }
 
 /// Adds the laminar viscous acceleration to every fluid particle.
-pub fn laminar_viscosity<V: Vector, K: KernelShape>(
+pub fn laminar_viscosity<V: Vector>(
     mut parts: ResMut<Particles<V>>,
-    grid: Res<NeighbourGrid<V>>,
-    kernel: Res<Kernel<K>>,
+    list: Res<NeighbourList>,
     visc: Res<LaminarViscosity>,
+    props: Res<crate::builder::FluidProperties>,
 ) {
     let p = &mut *parts;
     let (pos, vel, mass, rho) = (&p.pos, &p.vel, &p.mass, &p.rho);
-    let h = kernel.h();
+    let h = props.h;
     let eta2 = 0.01 * h * h;
     let nu = visc.nu;
     p.acc.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, acc)| {
         let mut s = V::ZERO;
-        grid.for_each_neighbour(pos, a, |b, _, r2| {
-            let r = r2.sqrt();
-            let f = r * kernel.dw_dr(r) / (r2 + eta2);
-            let coef = mass[b] * nu * (rho[a] + rho[b]) / (rho[a] * rho[b]) * f;
+        list.for_each(pos, a, |b, r_ab, f| {
+            // r_ab . grad W / (r^2 + eta^2) = F r^2 / (r^2 + eta^2).
+            let r2 = r_ab.length_squared();
+            let coef = mass[b] * nu * (rho[a] + rho[b]) / (rho[a] * rho[b]) * f * r2 / (r2 + eta2);
             s += (vel[a] - vel[b]) * coef;
         });
         *acc += s;

@@ -4,9 +4,8 @@
 //! Antisymmetric in a and b, so it conserves linear momentum exactly (to round-off).
 
 use crate::builder::SimBuilder;
-use crate::kernel::{Kernel, KernelShape};
 use crate::model::{BuildError, Model, Slot};
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
 use crate::schedule::SphSet;
 use crate::vector::Vector;
@@ -23,26 +22,20 @@ impl Model for PressureGradient {
     const SLOT: Slot = Slot::Force;
     const HAS_PARAMS: bool = false;
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Forces, pressure_gradient::<V, K>));
+        b.add_systems(SphSet::Forces, pressure_gradient::<V>);
         Ok(())
     }
 }
 
 /// Adds the pressure acceleration to every fluid particle.
-pub fn pressure_gradient<V: Vector, K: KernelShape>(
-    mut parts: ResMut<Particles<V>>,
-    grid: Res<NeighbourGrid<V>>,
-    kernel: Res<Kernel<K>>,
-) {
+pub fn pressure_gradient<V: Vector>(mut parts: ResMut<Particles<V>>, list: Res<NeighbourList>) {
     let p = &mut *parts;
     let (pos, mass, rho, pr) = (&p.pos, &p.mass, &p.rho, &p.p);
     p.acc.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, acc)| {
         let pa = pr[a] / (rho[a] * rho[a]);
         let mut s = V::ZERO;
-        grid.for_each_neighbour(pos, a, |b, r_ab, r2| {
-            let r = r2.sqrt();
-            let grad = kernel.grad_w(r_ab, r);
-            s -= grad * (mass[b] * (pa + pr[b] / (rho[b] * rho[b])));
+        list.for_each(pos, a, |b, r_ab, f| {
+            s -= r_ab * (f * mass[b] * (pa + pr[b] / (rho[b] * rho[b])));
         });
         *acc += s;
     });

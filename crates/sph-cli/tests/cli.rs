@@ -1,0 +1,235 @@
+//! The `sph` command as scripts use it: exit codes, messages, files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const SCENE: &str = r#"(
+    dimension: 2,
+    resolution: (dx: 0.05, h_factor: 1.414),
+    fluid: (density: 1000.0, sound_speed: SqrtGH(20.0)),
+    gravity: [0.0, -9.81],
+    tank: (min: [0.0, 0.0], max: [0.5, 0.6], open_top: true),
+    blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.3])],
+    density: Continuity(diffusion: Fourtakas(delta: 0.1)),
+    viscosity: Artificial(alpha: 0.02),
+    boundary: DynamicParticles(layers: 3),
+    integrator: Symplectic,
+    end_time: 0.02,
+    output: (interval: 0.01),
+    probes: [Front(), Pressure(name: "p_bottom", at: [0.25, 0.05]), KineticEnergy()],
+    outputs: [Vtk()],
+)
+"#;
+
+fn sph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sph")).args(args).output().expect("sph runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Runs `sph run` on `text` and expects exit 2, `needles` in stderr and no output folder.
+fn rejects(text: &str, extra: &[&str], needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), "bad.ron", text);
+    let out = dir.path().join("out");
+    let mut args = vec!["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];
+    args.extend_from_slice(extra);
+    let o = sph(&args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    for n in needles {
+        assert!(err.contains(n), "expected {n:?} in: {err}");
+    }
+    assert!(!out.exists(), "nothing may be written for bad input");
+}
+
+#[test]
+fn malformed_ron_reports_file_line_and_column() {
+    let text = SCENE.replace("(dx: 0.05, h_factor", "(dx: 0.05 h_factor");
+    rejects(&text, &[], &["bad.ron:3:27:"]);
+}
+
+#[test]
+fn a_misspelt_field_is_an_error_not_ignored() {
+    let text = SCENE.replace("end_time:", "end_tme:");
+    rejects(&text, &[], &["bad.ron:12:5:", "end_tme", "expected one of"]);
+}
+
+#[test]
+fn an_unknown_model_lists_the_known_ones() {
+    let text = SCENE.replace("integrator: Symplectic", "integrator: RungeKutta4");
+    rejects(&text, &[], &["bad.ron:11:", "unknown integrator model `RungeKutta4`", "Euler, Leapfrog, Symplectic"]);
+}
+
+#[test]
+fn a_bad_model_parameter_reports_its_location() {
+    let text = SCENE.replace("Artificial(alpha: 0.02)", "Artificial(alpha: \"high\")");
+    rejects(&text, &[], &["bad.ron:9:", "Expected float"]);
+    let text = SCENE.replace("Artificial(alpha: 0.02)", "Artificial(alpha: 3.0)");
+    rejects(&text, &[], &["viscosity.alpha = 3", "0 <= alpha <= 1"]);
+}
+
+#[test]
+fn values_out_of_range_name_field_value_and_range() {
+    rejects(&SCENE.replace("dx: 0.05", "dx: -0.01"), &[], &["resolution.dx = -0.01", "> 0"]);
+    rejects(&SCENE.replace("h_factor: 1.414", "h_factor: 5.0"), &[], &["resolution.h_factor = 5", "1 <= h_factor <= 3"]);
+    rejects(&SCENE.replace("density: 1000.0", "density: 0.0"), &[], &["fluid.density = 0", "> 0"]);
+    rejects(&SCENE.replace("end_time: 0.02", "end_time: 0.0"), &[], &["end_time = 0", "> 0"]);
+    rejects(
+        &SCENE.replace("max: [0.5, 0.3]", "max: [0.8, 0.3]"),
+        &[],
+        &["blocks[0]", "inside the tank"],
+    );
+    rejects(SCENE, &["--end=-1"], &["--end -1"]);
+}
+
+#[test]
+fn an_unknown_override_path_lists_the_valid_fields() {
+    rejects(SCENE, &["--set", "resolution.dz=0.01"], &["unknown field `dz`", "dx, h_factor"]);
+    rejects(SCENE, &["--set", "resolution.dx=-1"], &["resolution.dx = -1"]);
+}
+
+fn read_vtu(path: &Path) -> vtkio::model::UnstructuredGridPiece {
+    let vtk = vtkio::Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
+    match vtk.data {
+        vtkio::model::DataSet::UnstructuredGrid { mut pieces, .. } => match pieces.remove(0) {
+            vtkio::model::Piece::Inline(p) => *p,
+            _ => panic!("inline piece expected"),
+        },
+        _ => panic!("an unstructured grid expected"),
+    }
+}
+
+fn pvd_frames(dir: &Path) -> Vec<PathBuf> {
+    let pvd = std::fs::read_to_string(dir.join("frames.pvd")).unwrap();
+    pvd.split("file=\"").skip(1).map(|s| dir.join(s.split('"').next().unwrap())).collect()
+}
+
+#[test]
+fn a_run_writes_frames_probes_and_a_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), "tank.ron", SCENE);
+    let out = dir.path().join("out");
+    let o = sph(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--set", "resolution.dx=0.025"]);
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "completed");
+    assert_eq!(summary["dimension"], 2);
+    assert_eq!(summary["fluid_particles"], 20 * 12);
+    assert!(summary["boundary_particles"].as_u64().unwrap() > 0);
+    assert!((summary["simulated_time"].as_f64().unwrap() - 0.02).abs() < 1e-12);
+    assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+    assert!(summary["dt"]["min"].as_f64().unwrap() <= summary["dt"]["max"].as_f64().unwrap());
+    assert_eq!(summary["resolved_scene"]["resolution"]["dx"], 0.025, "overrides are recorded");
+    for (probe, header) in [("front", "t,x_front"), ("p_bottom", "t,p"), ("kinetic_energy", "t,e_kin")] {
+        let text = std::fs::read_to_string(out.join("probes").join(format!("{probe}.csv"))).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some(header));
+        let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
+        assert_eq!(rows.len(), 3, "{probe}: samples at t = 0, 0.01, 0.02");
+        assert!(rows.iter().all(|r| r.iter().all(|x| x.is_finite())));
+    }
+    let frames = pvd_frames(&out);
+    assert_eq!(frames.len(), 3);
+    let piece = read_vtu(frames.last().unwrap());
+    let n = summary["fluid_particles"].as_u64().unwrap() + summary["boundary_particles"].as_u64().unwrap();
+    assert_eq!(piece.num_points() as u64, n);
+    let names: Vec<&str> = piece.data.point.iter().map(|a| a.name()).collect();
+    assert_eq!(names, ["velocity", "density", "pressure", "kind", "id"]);
+}
+
+#[test]
+fn a_diverging_run_stops_with_a_diagnosis_and_keeps_its_last_good_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), "tank.ron", SCENE);
+    let out = dir.path().join("out");
+    // Ten times the acoustic CFL limit.
+    let o = sph(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "time_step={\"Fixed\": {\"dt\": 0.02}}",
+        "--set",
+        "output.interval=0.02",
+        "--set",
+        "end_time=10.0",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "stderr: {err}");
+    assert!(err.contains("diverged at step"), "{err}");
+    assert!(err.contains("particle"), "{err}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "diverged");
+    let d = &summary["divergence"];
+    assert!(d["step"].as_u64().unwrap() >= 1);
+    assert!(d["quantity"].as_str().is_some());
+    let frames = pvd_frames(&out);
+    assert!(!frames.is_empty());
+    for frame in &frames {
+        let piece = read_vtu(frame);
+        for attr in &piece.data.point {
+            if let vtkio::model::Attribute::DataArray(a) = attr {
+                if let vtkio::model::IOBuffer::F64(v) = &a.data {
+                    assert!(v.iter().all(|x| x.is_finite()), "{}: {} holds a non-finite value", frame.display(), a.name);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn every_shipped_scene_passes_check() {
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&scenes).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let o = sph(&["check", path.to_str().unwrap()]);
+            assert_eq!(o.status.code(), Some(0), "{}: {}", path.display(), stderr(&o));
+            n += 1;
+        }
+    }
+    assert!(n >= 2);
+}
+
+#[test]
+fn inspect_shows_only_what_the_scene_needs() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = write_scene(dir.path(), "full.ron", SCENE);
+    let minimal = write_scene(
+        dir.path(),
+        "minimal.ron",
+        &SCENE
+            .replace("Continuity(diffusion: Fourtakas(delta: 0.1))", "Summation")
+            .replace("    viscosity: Artificial(alpha: 0.02),\n", ""),
+    );
+    let inspect = |p: &Path| {
+        let o = sph(&["inspect", p.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let (f, m) = (inspect(&full), inspect(&minimal));
+    assert!(f.contains("artificial_viscosity") && f.contains("DensityRate") && f.contains("continuity"), "{f}");
+    assert!(!m.contains("viscosity") && !m.contains("DensityRate") && m.contains("summation_density"), "{m}");
+    let bytes = |s: &str| -> f64 {
+        s.lines().find_map(|l| l.strip_prefix("bytes per particle: ")).unwrap().parse().unwrap()
+    };
+    assert!(bytes(&m) < bytes(&f), "minimal {} vs full {}", bytes(&m), bytes(&f));
+    let o = sph(&["inspect", full.to_str().unwrap(), "--resolved", "--set", "kernel=QuinticSpline"]);
+    let resolved = String::from_utf8(o.stdout).unwrap();
+    assert!(resolved.contains("kernel: QuinticSpline") && resolved.contains("Fourtakas(") && resolved.contains("delta: 0.1"), "{resolved}");
+    // The resolved scene is itself a valid scene.
+    let again = write_scene(dir.path(), "resolved.ron", &resolved);
+    assert_eq!(sph(&["check", again.to_str().unwrap()]).status.code(), Some(0));
+}
