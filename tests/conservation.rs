@@ -18,7 +18,11 @@ fn config(gravity: DVec2, dt: f64) -> SimConfig<DVec2> {
     }
 }
 
-fn simulate(config: SimConfig<DVec2>, particles: Vec<ParticleInit<DVec2>>, models: Vec<ModelEntry>) -> Simulation<DVec2> {
+fn simulate(
+    config: SimConfig<DVec2>,
+    particles: Vec<ParticleInit<DVec2>>,
+    models: Vec<ModelEntry>,
+) -> Simulation<DVec2> {
     let mut b = SimBuilder::new(config);
     b.add_fluid(particles);
     for m in models {
@@ -32,7 +36,10 @@ fn core_models(integrator: ModelEntry) -> Vec<ModelEntry> {
         ModelEntry::new(Tait::default()),
         ModelEntry::new(ContinuityDensity::default()),
         ModelEntry::new(PressureGradient),
-        ModelEntry::new(ArtificialViscosity { alpha: 0.05, beta: 0.0 }),
+        ModelEntry::new(ArtificialViscosity {
+            alpha: 0.05,
+            beta: 0.0,
+        }),
         integrator,
     ]
 }
@@ -53,7 +60,11 @@ fn a_single_particle_falls_on_the_parabola() {
     let (x0, v0) = (DVec2::new(0.3, 2.0), DVec2::new(1.5, 4.0));
     for integrator in [ModelEntry::new(Symplectic), ModelEntry::new(Leapfrog)] {
         let name = integrator.name();
-        let mut sim = simulate(config(g, 1e-3), vec![ParticleInit { pos: x0, vel: v0 }], core_models(integrator));
+        let mut sim = simulate(
+            config(g, 1e-3),
+            vec![ParticleInit { pos: x0, vel: v0 }],
+            core_models(integrator),
+        );
         sim.run_until(1.0, |_| {}).expect("stable");
         let t = sim.time();
         let (_, x, v) = positions(&mut sim)[0];
@@ -71,8 +82,15 @@ fn explicit_euler_converges_at_first_order() {
     let g = DVec2::new(0.0, -9.81);
     let mut errors = vec![];
     for dt in [2e-3, 1e-3] {
-        let init = ParticleInit { pos: DVec2::ZERO, vel: DVec2::ZERO };
-        let mut sim = simulate(config(g, dt), vec![init], core_models(ModelEntry::new(ExplicitEuler)));
+        let init = ParticleInit {
+            pos: DVec2::ZERO,
+            vel: DVec2::ZERO,
+        };
+        let mut sim = simulate(
+            config(g, dt),
+            vec![init],
+            core_models(ModelEntry::new(ExplicitEuler)),
+        );
         sim.run_until(1.0, |_| {}).expect("stable");
         let (_, x, _) = positions(&mut sim)[0];
         let err = (x.y - (-0.5 * 9.81)).abs();
@@ -88,29 +106,49 @@ fn explicit_euler_converges_at_first_order() {
 fn a_random_cloud_conserves_linear_momentum() {
     let mut state = 12345u64;
     let mut rand = move || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
     };
     let dx = 0.05;
     let mut particles = vec![];
     for i in 0..20 {
         for j in 0..20 {
-            let pos = DVec2::new((i as f64 + 0.3 * rand()) * dx, (j as f64 + 0.3 * rand()) * dx);
-            particles.push(ParticleInit { pos, vel: DVec2::new(rand(), rand()) * 0.5 });
+            let pos = DVec2::new(
+                (i as f64 + 0.3 * rand()) * dx,
+                (j as f64 + 0.3 * rand()) * dx,
+            );
+            particles.push(ParticleInit {
+                pos,
+                vel: DVec2::new(rand(), rand()) * 0.5,
+            });
         }
     }
     let mass = 1000.0 * dx * dx;
-    for integrator in [ModelEntry::new(Symplectic), ModelEntry::new(Leapfrog), ModelEntry::new(ExplicitEuler)] {
+    for integrator in [
+        ModelEntry::new(Symplectic),
+        ModelEntry::new(Leapfrog),
+        ModelEntry::new(ExplicitEuler),
+    ] {
         let name = integrator.name();
-        let mut sim = simulate(config(DVec2::ZERO, 2e-5), particles.clone(), core_models(integrator));
-        let momentum = |p: &[(u32, DVec2, DVec2)]| p.iter().fold(DVec2::ZERO, |s, (_, _, v)| s + *v * mass);
+        let mut sim = simulate(
+            config(DVec2::ZERO, 2e-5),
+            particles.clone(),
+            core_models(integrator),
+        );
+        let momentum =
+            |p: &[(u32, DVec2, DVec2)]| p.iter().fold(DVec2::ZERO, |s, (_, _, v)| s + *v * mass);
         let scale: f64 = particles.iter().map(|p| mass * p.vel.length()).sum();
         let before = momentum(&positions(&mut sim));
         for _ in 0..500 {
             sim.step().expect("stable");
         }
         let after_state = positions(&mut sim);
-        let moved = after_state.iter().zip(&particles).any(|((_, x, _), p)| (*x - p.pos).length() > 1e-4);
+        let moved = after_state
+            .iter()
+            .zip(&particles)
+            .any(|((_, x, _), p)| (*x - p.pos).length() > 1e-4);
         assert!(moved, "{name}: particles should move");
         let drift = (momentum(&after_state) - before).length() / scale;
         assert!(drift < 1e-12, "{name}: momentum drift {drift:e}");

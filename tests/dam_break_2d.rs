@@ -9,10 +9,16 @@ const L: f64 = 1.0;
 const G: f64 = 9.81;
 
 #[test]
-#[cfg_attr(debug_assertions, ignore = "validation run: about 5 minutes in release mode, far longer in debug")]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "validation run: about 5 minutes in release mode, far longer in debug"
+)]
 fn surge_front_matches_experiment_and_peer_codes() {
     let t_end = 2.5 / (2.0 * G / L).sqrt();
-    let scene = scene("dam_break_2d.ron", &["resolution.dx=0.01", &format!("end_time={t_end}")]);
+    let scene = scene(
+        "dam_break_2d.ron",
+        &["resolution.dx=0.01", &format!("end_time={t_end}")],
+    );
     let (_, log) = run(&scene);
     let ours: Vec<(f64, f64)> = series(&log, "front")
         .iter()
@@ -42,7 +48,19 @@ fn surge_front_matches_experiment_and_peer_codes() {
         100.0 * worst_dsph,
         100.0 * worst_pysph
     );
-    assert!(worst_mm < 0.25, "front deviates {:.1} % from Martin & Moyce", 100.0 * worst_mm);
-    assert!(worst_dsph < 0.05, "front deviates {:.1} % from DualSPHysics", 100.0 * worst_dsph);
-    assert!(worst_pysph < 0.05, "front deviates {:.1} % from PySPH", 100.0 * worst_pysph);
+    assert!(
+        worst_mm < 0.25,
+        "front deviates {:.1} % from Martin & Moyce",
+        100.0 * worst_mm
+    );
+    assert!(
+        worst_dsph < 0.05,
+        "front deviates {:.1} % from DualSPHysics",
+        100.0 * worst_dsph
+    );
+    assert!(
+        worst_pysph < 0.05,
+        "front deviates {:.1} % from PySPH",
+        100.0 * worst_pysph
+    );
 }

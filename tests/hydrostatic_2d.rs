@@ -7,19 +7,27 @@ use sph_core::prelude::*;
 use sph_tests::*;
 
 #[test]
-#[cfg_attr(debug_assertions, ignore = "validation run: about a minute in release mode, far longer in debug")]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "validation run: about a minute in release mode, far longer in debug"
+)]
 fn still_water_settles_to_hydrostatic_pressure() {
     let scene = scene("hydrostatic_2d.ron", &[]);
     assert_eq!(scene.end_time, 2.0);
     let (sim, log) = run(&scene);
-    let sph_scene::AnySimulation::Two(sim) = sim else { panic!("a 2D scene") };
+    let sph_scene::AnySimulation::Two(sim) = sim else {
+        panic!("a 2D scene")
+    };
     let rows = series(&log, "p_bottom");
     let last = rows.last().expect("samples");
     let expected = 1000.0 * 9.81 * (1.0 - 0.1);
     let error = (last[1] - expected).abs() / expected;
     let parts = sim.world().resource::<Particles<DVec2>>();
     let c0 = sim.world().resource::<FluidProperties>().sound_speed;
-    let vmax = parts.vel[..parts.n_fluid].iter().map(|v| v.length()).fold(0.0, f64::max);
+    let vmax = parts.vel[..parts.n_fluid]
+        .iter()
+        .map(|v| v.length())
+        .fold(0.0, f64::max);
     println!(
         "t = {:.3} s: p = {:.1} Pa against {expected:.1} Pa ({:.2} %), max speed {vmax:.4} m/s = {:.3} % of c0",
         last[0],
@@ -28,6 +36,13 @@ fn still_water_settles_to_hydrostatic_pressure() {
         100.0 * vmax / c0
     );
     assert!((last[0] - 2.0).abs() < 1e-9);
-    assert!(error < 0.03, "bottom pressure off by {:.2} %", 100.0 * error);
-    assert!(vmax < 0.01 * c0, "largest speed {vmax} m/s is not below 1 % of c0 = {c0}");
+    assert!(
+        error < 0.03,
+        "bottom pressure off by {:.2} %",
+        100.0 * error
+    );
+    assert!(
+        vmax < 0.01 * c0,
+        "largest speed {vmax} m/s is not below 1 % of c0 = {c0}"
+    );
 }

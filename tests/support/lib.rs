@@ -15,13 +15,18 @@ pub fn root() -> PathBuf {
 pub fn reference(file: &str, x: &str, y: &str) -> Vec<(f64, f64)> {
     let path = root().join("assets/reference").join(file);
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty());
+    let mut lines = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
     let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
     let ix = header.iter().position(|h| *h == x).expect("x column");
     let iy = header.iter().position(|h| *h == y).expect("y column");
     lines
         .map(|l| {
-            let cells: Vec<f64> = l.split(',').map(|c| c.trim().parse().expect("a number")).collect();
+            let cells: Vec<f64> = l
+                .split(',')
+                .map(|c| c.trim().parse().expect("a number"))
+                .collect();
             (cells[ix], cells[iy])
         })
         .collect()
@@ -29,11 +34,18 @@ pub fn reference(file: &str, x: &str, y: &str) -> Vec<(f64, f64)> {
 
 /// Linear interpolation in a table sorted by x; `None` outside it.
 pub fn interpolate(table: &[(f64, f64)], x: f64) -> Option<f64> {
-    table.windows(2).find(|w| w[0].0 <= x && x <= w[1].0).map(|w| {
-        let (x0, y0) = w[0];
-        let (x1, y1) = w[1];
-        if x1 == x0 { y0 } else { y0 + (y1 - y0) * (x - x0) / (x1 - x0) }
-    })
+    table
+        .windows(2)
+        .find(|w| w[0].0 <= x && x <= w[1].0)
+        .map(|w| {
+            let (x0, y0) = w[0];
+            let (x1, y1) = w[1];
+            if x1 == x0 {
+                y0
+            } else {
+                y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+            }
+        })
 }
 
 /// The built-in models of sph-core.
@@ -54,14 +66,19 @@ pub fn scene(name: &str, overrides: &[&str]) -> Scene {
 /// Builds and runs a scene to its end time; returns the simulation (for its world) and the
 /// probe samples.
 pub fn run(scene: &Scene) -> (AnySimulation, ProbeLog) {
-    let mut sim = sph_scene::build(scene, &BuildOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let mut sim =
+        sph_scene::build(scene, &BuildOptions::default()).unwrap_or_else(|e| panic!("{e}"));
     with_sim!(&mut sim, s => s.run_until(scene.end_time, |_| {}).unwrap_or_else(|e| panic!("{e}")));
-    let log = with_sim!(&sim, s => s.world().get_resource::<ProbeLog>().cloned().unwrap_or_default());
+    let log =
+        with_sim!(&sim, s => s.world().get_resource::<ProbeLog>().cloned().unwrap_or_default());
     (sim, log)
 }
 
 /// The rows of the probe series `name`.
 pub fn series<'a>(log: &'a ProbeLog, name: &str) -> &'a [Vec<f64>] {
-    &log.series.iter().find(|s| s.name == name).unwrap_or_else(|| panic!("no probe {name}")).rows
+    &log.series
+        .iter()
+        .find(|s| s.name == name)
+        .unwrap_or_else(|| panic!("no probe {name}"))
+        .rows
 }
-

@@ -10,7 +10,9 @@ pub fn check(args: &SceneArgs, registry: &Registry) -> u8 {
         Ok(s) => s,
         Err(e) => return bad_input(e),
     };
-    let opts = BuildOptions { run_dir: Some(std::env::temp_dir()) };
+    let opts = BuildOptions {
+        run_dir: Some(std::env::temp_dir()),
+    };
     match sph_scene::build(&scene, &opts) {
         Ok(sim) => {
             let (nf, nw) = counts(&sim);
@@ -47,7 +49,9 @@ pub fn inspect(args: &InspectArgs, registry: &Registry) -> u8 {
         println!("{}", sph_scene::to_ron(&scene));
         return EXIT_OK;
     }
-    let opts = BuildOptions { run_dir: Some(std::env::temp_dir()) };
+    let opts = BuildOptions {
+        run_dir: Some(std::env::temp_dir()),
+    };
     let mut sim = match sph_scene::build(&scene, &opts) {
         Ok(s) => s,
         Err(e) => return bad_input(e),

@@ -104,7 +104,10 @@ pub fn main_with(registry: Registry) -> ExitCode {
 }
 
 /// Reads the scene and applies the overrides.
-pub(crate) fn load(args: &SceneArgs, registry: &Registry) -> Result<sph_scene::Scene, sph_scene::SceneError> {
+pub(crate) fn load(
+    args: &SceneArgs,
+    registry: &Registry,
+) -> Result<sph_scene::Scene, sph_scene::SceneError> {
     let scene = sph_scene::parse_file(&args.scene, registry)?;
     let scene = sph_scene::apply_overrides(&scene, &args.set, registry)?;
     sph_scene::validate(&scene)?;

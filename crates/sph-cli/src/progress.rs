@@ -25,12 +25,18 @@ impl Progress {
         } else if std::io::stderr().is_terminal() {
             let bar = ProgressBar::with_draw_target(Some(TICKS), ProgressDrawTarget::stderr());
             bar.set_style(
-                ProgressStyle::with_template("{bar:40} {percent:>3}% {msg} [{elapsed_precise}, ETA {eta_precise}]")
-                    .expect("valid template"),
+                ProgressStyle::with_template(
+                    "{bar:40} {percent:>3}% {msg} [{elapsed_precise}, ETA {eta_precise}]",
+                )
+                .expect("valid template"),
             );
             Progress::Bar(bar, end)
         } else {
-            Progress::Lines { end, next: 0.1, start: Instant::now() }
+            Progress::Lines {
+                end,
+                next: 0.1,
+                start: Instant::now(),
+            }
         }
     }
 

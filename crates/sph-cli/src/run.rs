@@ -22,7 +22,12 @@ fn output_dir(args: &RunArgs, scene: &Scene) -> PathBuf {
     if let Some(dir) = &scene.output.dir {
         return PathBuf::from(dir);
     }
-    let stem = args.scene.scene.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
+    let stem = args
+        .scene
+        .scene
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("scene");
     Path::new("out").join(stem)
 }
 
@@ -43,23 +48,37 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
         if n == 0 {
             return bad_input("--threads 0: expected at least 1 thread");
         }
-        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
             return bad_input(format!("--threads {n}: {e}"));
         }
     }
     let dir = output_dir(args, &scene);
-    let opts = BuildOptions { run_dir: Some(dir.clone()) };
+    let opts = BuildOptions {
+        run_dir: Some(dir.clone()),
+    };
     let mut sim = match sph_scene::build(&scene, &opts) {
         Ok(s) => s,
         Err(e) => return bad_input(e),
     };
     if let Err(e) = std::fs::create_dir_all(&dir) {
-        return bad_input(format!("cannot create the output folder {}: {e}", dir.display()));
+        return bad_input(format!(
+            "cannot create the output folder {}: {e}",
+            dir.display()
+        ));
     }
     with_sim!(&mut sim, s => drive(s, &scene, &dir, args, start))
 }
 
-fn drive<V: Vector>(sim: &mut Simulation<V>, scene: &Scene, dir: &Path, args: &RunArgs, start: Instant) -> u8 {
+fn drive<V: Vector>(
+    sim: &mut Simulation<V>,
+    scene: &Scene,
+    dir: &Path,
+    args: &RunArgs,
+    start: Instant,
+) -> u8 {
     sph_io::attach_probe_files(sim, dir.to_path_buf());
     let end = scene.end_time;
     let quiet = args.quiet;
@@ -98,17 +117,39 @@ fn drive<V: Vector>(sim: &mut Simulation<V>, scene: &Scene, dir: &Path, args: &R
         simulated_time: sim.time(),
         wall_seconds: start.elapsed().as_secs_f64(),
         loop_seconds,
-        particle_steps_per_second: if loop_seconds > 0.0 { nf as f64 * steps as f64 / loop_seconds } else { 0.0 },
-        wall_seconds_per_simulated_second: if sim.time() > 0.0 { loop_seconds / sim.time() } else { 0.0 },
-        dt: DtSummary { min: if stats.count > 0 { stats.min } else { 0.0 }, mean: stats.mean(), max: stats.max },
+        particle_steps_per_second: if loop_seconds > 0.0 {
+            nf as f64 * steps as f64 / loop_seconds
+        } else {
+            0.0
+        },
+        wall_seconds_per_simulated_second: if sim.time() > 0.0 {
+            loop_seconds / sim.time()
+        } else {
+            0.0
+        },
+        dt: DtSummary {
+            min: if stats.count > 0 { stats.min } else { 0.0 },
+            mean: stats.mean(),
+            max: stats.max,
+        },
         bytes_per_particle: sim.bytes_per_particle(),
         threads: rayon::current_num_threads(),
-        status: if outcome.is_ok() && io_error.is_none() { "completed" } else if outcome.is_err() { "diverged" } else { "output-error" }.to_string(),
+        status: if outcome.is_ok() && io_error.is_none() {
+            "completed"
+        } else if outcome.is_err() {
+            "diverged"
+        } else {
+            "output-error"
+        }
+        .to_string(),
         divergence,
         resolved_scene: serde_json::to_value(scene).expect("scenes serialise"),
     };
     if let Err(e) = summary.write(dir) {
-        eprintln!("error: cannot write {}: {e}", dir.join("summary.json").display());
+        eprintln!(
+            "error: cannot write {}: {e}",
+            dir.join("summary.json").display()
+        );
         return EXIT_BAD_INPUT;
     }
     if let Some(e) = io_error {
@@ -129,7 +170,10 @@ fn drive<V: Vector>(sim: &mut Simulation<V>, scene: &Scene, dir: &Path, args: &R
         }
         Err(d) => {
             eprintln!("error: {d}");
-            eprintln!("the last good frame and all probe samples before it are kept in {}", dir.display());
+            eprintln!(
+                "the last good frame and all probe samples before it are kept in {}",
+                dir.display()
+            );
             EXIT_DIVERGED
         }
     }

@@ -22,7 +22,10 @@ const SCENE: &str = r#"(
 "#;
 
 fn sph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sph")).args(args).output().expect("sph runs")
+    Command::new(env!("CARGO_BIN_EXE_sph"))
+        .args(args)
+        .output()
+        .expect("sph runs")
 }
 
 fn stderr(o: &Output) -> String {
@@ -40,7 +43,13 @@ fn rejects(text: &str, extra: &[&str], needles: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(dir.path(), "bad.ron", text);
     let out = dir.path().join("out");
-    let mut args = vec!["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
     args.extend_from_slice(extra);
     let o = sph(&args);
     let err = stderr(&o);
@@ -66,7 +75,15 @@ fn a_misspelt_field_is_an_error_not_ignored() {
 #[test]
 fn an_unknown_model_lists_the_known_ones() {
     let text = SCENE.replace("integrator: Symplectic", "integrator: RungeKutta4");
-    rejects(&text, &[], &["bad.ron:11:", "unknown integrator model `RungeKutta4`", "Euler, Leapfrog, Symplectic"]);
+    rejects(
+        &text,
+        &[],
+        &[
+            "bad.ron:11:",
+            "unknown integrator model `RungeKutta4`",
+            "Euler, Leapfrog, Symplectic",
+        ],
+    );
 }
 
 #[test]
@@ -79,10 +96,26 @@ fn a_bad_model_parameter_reports_its_location() {
 
 #[test]
 fn values_out_of_range_name_field_value_and_range() {
-    rejects(&SCENE.replace("dx: 0.05", "dx: -0.01"), &[], &["resolution.dx = -0.01", "> 0"]);
-    rejects(&SCENE.replace("h_factor: 1.414", "h_factor: 5.0"), &[], &["resolution.h_factor = 5", "1 <= h_factor <= 3"]);
-    rejects(&SCENE.replace("density: 1000.0", "density: 0.0"), &[], &["fluid.density = 0", "> 0"]);
-    rejects(&SCENE.replace("end_time: 0.02", "end_time: 0.0"), &[], &["end_time = 0", "> 0"]);
+    rejects(
+        &SCENE.replace("dx: 0.05", "dx: -0.01"),
+        &[],
+        &["resolution.dx = -0.01", "> 0"],
+    );
+    rejects(
+        &SCENE.replace("h_factor: 1.414", "h_factor: 5.0"),
+        &[],
+        &["resolution.h_factor = 5", "1 <= h_factor <= 3"],
+    );
+    rejects(
+        &SCENE.replace("density: 1000.0", "density: 0.0"),
+        &[],
+        &["fluid.density = 0", "> 0"],
+    );
+    rejects(
+        &SCENE.replace("end_time: 0.02", "end_time: 0.0"),
+        &[],
+        &["end_time = 0", "> 0"],
+    );
     rejects(
         &SCENE.replace("max: [0.5, 0.3]", "max: [0.8, 0.3]"),
         &[],
@@ -93,8 +126,16 @@ fn values_out_of_range_name_field_value_and_range() {
 
 #[test]
 fn an_unknown_override_path_lists_the_valid_fields() {
-    rejects(SCENE, &["--set", "resolution.dz=0.01"], &["unknown field `dz`", "dx, h_factor"]);
-    rejects(SCENE, &["--set", "resolution.dx=-1"], &["resolution.dx = -1"]);
+    rejects(
+        SCENE,
+        &["--set", "resolution.dz=0.01"],
+        &["unknown field `dz`", "dx, h_factor"],
+    );
+    rejects(
+        SCENE,
+        &["--set", "resolution.dx=-1"],
+        &["resolution.dx = -1"],
+    );
 }
 
 fn read_vtu(path: &Path) -> vtkio::model::UnstructuredGridPiece {
@@ -110,7 +151,10 @@ fn read_vtu(path: &Path) -> vtkio::model::UnstructuredGridPiece {
 
 fn pvd_frames(dir: &Path) -> Vec<PathBuf> {
     let pvd = std::fs::read_to_string(dir.join("frames.pvd")).unwrap();
-    pvd.split("file=\"").skip(1).map(|s| dir.join(s.split('"').next().unwrap())).collect()
+    pvd.split("file=\"")
+        .skip(1)
+        .map(|s| dir.join(s.split('"').next().unwrap()))
+        .collect()
 }
 
 #[test]
@@ -118,9 +162,17 @@ fn a_run_writes_frames_probes_and_a_summary() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(dir.path(), "tank.ron", SCENE);
     let out = dir.path().join("out");
-    let o = sph(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--set", "resolution.dx=0.025"]);
+    let o = sph(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "resolution.dx=0.025",
+    ]);
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "completed");
     assert_eq!(summary["dimension"], 2);
     assert_eq!(summary["fluid_particles"], 20 * 12);
@@ -128,19 +180,30 @@ fn a_run_writes_frames_probes_and_a_summary() {
     assert!((summary["simulated_time"].as_f64().unwrap() - 0.02).abs() < 1e-12);
     assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
     assert!(summary["dt"]["min"].as_f64().unwrap() <= summary["dt"]["max"].as_f64().unwrap());
-    assert_eq!(summary["resolved_scene"]["resolution"]["dx"], 0.025, "overrides are recorded");
-    for (probe, header) in [("front", "t,x_front"), ("p_bottom", "t,p"), ("kinetic_energy", "t,e_kin")] {
-        let text = std::fs::read_to_string(out.join("probes").join(format!("{probe}.csv"))).unwrap();
+    assert_eq!(
+        summary["resolved_scene"]["resolution"]["dx"], 0.025,
+        "overrides are recorded"
+    );
+    for (probe, header) in [
+        ("front", "t,x_front"),
+        ("p_bottom", "t,p"),
+        ("kinetic_energy", "t,e_kin"),
+    ] {
+        let text =
+            std::fs::read_to_string(out.join("probes").join(format!("{probe}.csv"))).unwrap();
         let mut lines = text.lines();
         assert_eq!(lines.next(), Some(header));
-        let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+            .collect();
         assert_eq!(rows.len(), 3, "{probe}: samples at t = 0, 0.01, 0.02");
         assert!(rows.iter().all(|r| r.iter().all(|x| x.is_finite())));
     }
     let frames = pvd_frames(&out);
     assert_eq!(frames.len(), 3);
     let piece = read_vtu(frames.last().unwrap());
-    let n = summary["fluid_particles"].as_u64().unwrap() + summary["boundary_particles"].as_u64().unwrap();
+    let n = summary["fluid_particles"].as_u64().unwrap()
+        + summary["boundary_particles"].as_u64().unwrap();
     assert_eq!(piece.num_points() as u64, n);
     let names: Vec<&str> = piece.data.point.iter().map(|a| a.name()).collect();
     assert_eq!(names, ["velocity", "density", "pressure", "kind", "id"]);
@@ -169,7 +232,8 @@ fn a_diverging_run_stops_with_a_diagnosis_and_keeps_its_last_good_frame() {
     assert_eq!(o.status.code(), Some(1), "stderr: {err}");
     assert!(err.contains("diverged at step"), "{err}");
     assert!(err.contains("particle"), "{err}");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "diverged");
     let d = &summary["divergence"];
     assert!(d["step"].as_u64().unwrap() >= 1);
@@ -179,10 +243,15 @@ fn a_diverging_run_stops_with_a_diagnosis_and_keeps_its_last_good_frame() {
     for frame in &frames {
         let piece = read_vtu(frame);
         for attr in &piece.data.point {
-            if let vtkio::model::Attribute::DataArray(a) = attr {
-                if let vtkio::model::IOBuffer::F64(v) = &a.data {
-                    assert!(v.iter().all(|x| x.is_finite()), "{}: {} holds a non-finite value", frame.display(), a.name);
-                }
+            if let vtkio::model::Attribute::DataArray(a) = attr
+                && let vtkio::model::IOBuffer::F64(v) = &a.data
+            {
+                assert!(
+                    v.iter().all(|x| x.is_finite()),
+                    "{}: {} holds a non-finite value",
+                    frame.display(),
+                    a.name
+                );
             }
         }
     }
@@ -196,7 +265,13 @@ fn every_shipped_scene_passes_check() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "ron") {
             let o = sph(&["check", path.to_str().unwrap()]);
-            assert_eq!(o.status.code(), Some(0), "{}: {}", path.display(), stderr(&o));
+            assert_eq!(
+                o.status.code(),
+                Some(0),
+                "{}: {}",
+                path.display(),
+                stderr(&o)
+            );
             n += 1;
         }
     }
@@ -220,16 +295,45 @@ fn inspect_shows_only_what_the_scene_needs() {
         String::from_utf8(o.stdout).unwrap()
     };
     let (f, m) = (inspect(&full), inspect(&minimal));
-    assert!(f.contains("artificial_viscosity") && f.contains("DensityRate") && f.contains("continuity"), "{f}");
-    assert!(!m.contains("viscosity") && !m.contains("DensityRate") && m.contains("summation_density"), "{m}");
+    assert!(
+        f.contains("artificial_viscosity") && f.contains("DensityRate") && f.contains("continuity"),
+        "{f}"
+    );
+    assert!(
+        !m.contains("viscosity") && !m.contains("DensityRate") && m.contains("summation_density"),
+        "{m}"
+    );
     let bytes = |s: &str| -> f64 {
-        s.lines().find_map(|l| l.strip_prefix("bytes per particle: ")).unwrap().parse().unwrap()
+        s.lines()
+            .find_map(|l| l.strip_prefix("bytes per particle: "))
+            .unwrap()
+            .parse()
+            .unwrap()
     };
-    assert!(bytes(&m) < bytes(&f), "minimal {} vs full {}", bytes(&m), bytes(&f));
-    let o = sph(&["inspect", full.to_str().unwrap(), "--resolved", "--set", "kernel=QuinticSpline"]);
+    assert!(
+        bytes(&m) < bytes(&f),
+        "minimal {} vs full {}",
+        bytes(&m),
+        bytes(&f)
+    );
+    let o = sph(&[
+        "inspect",
+        full.to_str().unwrap(),
+        "--resolved",
+        "--set",
+        "kernel=QuinticSpline",
+    ]);
     let resolved = String::from_utf8(o.stdout).unwrap();
-    assert!(resolved.contains("kernel: QuinticSpline") && resolved.contains("Fourtakas(") && resolved.contains("delta: 0.1"), "{resolved}");
+    assert!(
+        resolved.contains("kernel: QuinticSpline")
+            && resolved.contains("Fourtakas(")
+            && resolved.contains("delta: 0.1"),
+        "{resolved}"
+    );
     // The resolved scene is itself a valid scene.
     let again = write_scene(dir.path(), "resolved.ron", &resolved);
-    assert_eq!(sph(&["check", again.to_str().unwrap()]).status.code(), Some(0));
+    assert_eq!(
+        sph(&["check", again.to_str().unwrap()]).status.code(),
+        Some(0)
+    );
 }

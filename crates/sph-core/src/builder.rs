@@ -8,7 +8,9 @@ use crate::neighbours::{NeighbourGrid, NeighbourList, build_neighbour_list};
 use crate::particles::{Particles, build_neighbours, gather, scatter};
 use crate::schedule::{PhaseSchedules, SphSet};
 use crate::simulation::{SimClock, Simulation};
-use crate::timestep::{DtLimits, DtStats, StepCap, TimeStepControl, acoustic_limit, choose_dt, force_limit};
+use crate::timestep::{
+    DtLimits, DtStats, StepCap, TimeStepControl, acoustic_limit, choose_dt, force_limit,
+};
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::ScheduleSystem;
@@ -141,7 +143,10 @@ impl<V: Vector> SimBuilder<V> {
         world.insert_resource(config.time_step);
         world.insert_resource(OutputInterval(config.output_interval));
         world.insert_resource(Particles::<V>::default());
-        world.insert_resource(NeighbourGrid::<V>::new(config.kernel.support() * config.h, config.domain));
+        world.insert_resource(NeighbourGrid::<V>::new(
+            config.kernel.support() * config.h,
+            config.domain,
+        ));
         world.insert_resource(NeighbourList::default());
         world.insert_resource(SimClock::default());
         world.insert_resource(DtLimits::default());
@@ -178,7 +183,10 @@ impl<V: Vector> SimBuilder<V> {
         b.add_systems(SphSet::Neighbours, build_neighbours::<V>);
         crate::with_kernel!(b.config.kernel, K => b.add_systems(SphSet::Neighbours, build_neighbour_list::<V, K>));
         b.add_systems(SphSet::Diagnostics, check_divergence::<V>);
-        b.add_systems(SphSet::Scatter, scatter::<V>.run_if(crate::diagnostics::healthy));
+        b.add_systems(
+            SphSet::Scatter,
+            scatter::<V>.run_if(crate::diagnostics::healthy),
+        );
         if b.config.gravity != V::ZERO {
             let g = b.config.gravity;
             b.add_body_force(crate::forces::gravity::GravityForce(g));
@@ -209,7 +217,11 @@ impl<V: Vector> SimBuilder<V> {
     }
 
     /// Adds systems to `set`; they run after every system added to `set` before them.
-    pub fn add_systems<M>(&mut self, set: SphSet, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) -> &mut Self {
+    pub fn add_systems<M>(
+        &mut self,
+        set: SphSet,
+        systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
+    ) -> &mut Self {
         self.schedules.add(set, systems);
         self
     }
@@ -299,7 +311,10 @@ impl<V: Vector> SimBuilder<V> {
     /// Starts particles at hydrostatic density: `surface(x)` is the height (measured against
     /// gravity) of the free surface above `x`, or `None` where no fluid is above it; then
     /// `P = rho0 |g| (surface - height)` and `rho = EOS^-1(P)`, else `rho = rho0`.
-    pub fn set_hydrostatic_surface(&mut self, surface: impl Fn(V) -> Option<f64> + 'static) -> &mut Self {
+    pub fn set_hydrostatic_surface(
+        &mut self,
+        surface: impl Fn(V) -> Option<f64> + 'static,
+    ) -> &mut Self {
         self.hydrostatic_surface = Some(Box::new(surface));
         self
     }
@@ -316,7 +331,11 @@ impl<V: Vector> SimBuilder<V> {
         let g = self.config.gravity;
         let g_len = g.length();
         let density = |x: V| -> f64 {
-            match (&self.pressure_to_density, &self.hydrostatic_surface, g_len > 0.0) {
+            match (
+                &self.pressure_to_density,
+                &self.hydrostatic_surface,
+                g_len > 0.0,
+            ) {
                 (Some(inv), Some(surface), true) => match surface(x) {
                     Some(level) => {
                         let height = -x.dot(g) / g_len;

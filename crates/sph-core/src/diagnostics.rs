@@ -78,11 +78,17 @@ pub fn check_divergence<V: Vector>(
             }
         }
         if !(lo..=hi).contains(&ratio) {
-            return Some(("density ratio rho/rho0", ratio, format!("{lo} <= rho/rho0 <= {hi}")));
+            return Some((
+                "density ratio rho/rho0",
+                ratio,
+                format!("{lo} <= rho/rho0 <= {hi}"),
+            ));
         }
         None
     };
-    let found = (0..parts.len()).into_par_iter().find_first(|&i| check(i).is_some());
+    let found = (0..parts.len())
+        .into_par_iter()
+        .find_first(|&i| check(i).is_some());
     if let Some(i) = found {
         let (quantity, value, accepted) = check(i).expect("found above");
         status.diverged = Some(Divergence {

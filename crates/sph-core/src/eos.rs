@@ -25,7 +25,9 @@ fn default_gamma() -> f64 {
 
 impl Default for Tait {
     fn default() -> Self {
-        Tait { gamma: default_gamma() }
+        Tait {
+            gamma: default_gamma(),
+        }
     }
 }
 
@@ -45,7 +47,11 @@ impl TaitEos {
     #[inline(always)]
     pub fn pressure(&self, rho: f64) -> f64 {
         let ratio = rho / self.rho0;
-        let pow = if self.gamma == 7.0 { ratio.powi(7) } else { ratio.powf(self.gamma) };
+        let pow = if self.gamma == 7.0 {
+            ratio.powi(7)
+        } else {
+            ratio.powf(self.gamma)
+        };
         self.b * (pow - 1.0)
     }
 

@@ -119,7 +119,11 @@ impl ParamError {
                 (false, true) => format!("{field} <= {hi}"),
                 (false, false) => "a number".to_string(),
             };
-            return Err(ParamError { field: field.to_string(), value: value.to_string(), expected });
+            return Err(ParamError {
+                field: field.to_string(),
+                value: value.to_string(),
+                expected,
+            });
         }
         Ok(())
     }
@@ -237,7 +241,10 @@ fn deserialize_erased<M: Model>(
     Ok(Box::new(m))
 }
 
-fn build_erased<M: Model, V: Vector>(p: &dyn ModelParams, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+fn build_erased<M: Model, V: Vector>(
+    p: &dyn ModelParams,
+    b: &mut SimBuilder<V>,
+) -> Result<(), BuildError> {
     downcast::<M>(p).build(b)
 }
 
@@ -273,7 +280,10 @@ pub struct ModelEntry {
 impl ModelEntry {
     /// An entry for a model value built in code.
     pub fn new<M: Model>(model: M) -> Self {
-        ModelEntry { reg: Registration::of::<M>(), params: Box::new(model) }
+        ModelEntry {
+            reg: Registration::of::<M>(),
+            params: Box::new(model),
+        }
     }
 
     /// An entry from a registration and parameters read for it.
@@ -327,7 +337,10 @@ impl ModelEntry {
 
 impl Clone for ModelEntry {
     fn clone(&self) -> Self {
-        ModelEntry { reg: self.reg, params: self.params.clone_box() }
+        ModelEntry {
+            reg: self.reg,
+            params: self.params.clone_box(),
+        }
     }
 }
 
@@ -359,7 +372,8 @@ impl Registry {
     /// Registers model `M` under [`Model::NAME`] in [`Model::SLOT`], replacing any model of
     /// that name in that slot.
     pub fn register<M: Model>(&mut self) -> &mut Self {
-        self.entries.insert((M::SLOT, M::NAME), Registration::of::<M>());
+        self.entries
+            .insert((M::SLOT, M::NAME), Registration::of::<M>());
         self
     }
 
@@ -373,6 +387,10 @@ impl Registry {
 
     /// The names registered in `slot`, sorted.
     pub fn names(&self, slot: Slot) -> Vec<&'static str> {
-        self.entries.keys().filter(|(s, _)| *s == slot).map(|(_, n)| *n).collect()
+        self.entries
+            .keys()
+            .filter(|(s, _)| *s == slot)
+            .map(|(_, n)| *n)
+            .collect()
     }
 }

@@ -183,7 +183,13 @@ impl<V: Vector> NeighbourGrid<V> {
 
     /// Writes into `rank` the position of each particle of `range` when that range is sorted
     /// by the cell of `pos` (stable). Used to keep the arrays cell-sorted from step to step.
-    pub fn sort_ranks(&self, pos: &[V], range: std::ops::Range<usize>, counts: &mut Vec<u32>, rank: &mut [u32]) {
+    pub fn sort_ranks(
+        &self,
+        pos: &[V],
+        range: std::ops::Range<usize>,
+        counts: &mut Vec<u32>,
+        rank: &mut [u32],
+    ) {
         let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
         counts.clear();
         counts.resize(n_cells + 1, 0);
@@ -248,25 +254,35 @@ impl NeighbourList {
     }
 
     /// Rebuilds the list for `pos` from `grid` (which must be built on `pos`).
-    pub fn build<V: Vector, K: KernelShape>(&mut self, grid: &NeighbourGrid<V>, kernel: &Kernel<K>, pos: &[V]) {
+    pub fn build<V: Vector, K: KernelShape>(
+        &mut self,
+        grid: &NeighbourGrid<V>,
+        kernel: &Kernel<K>,
+        pos: &[V],
+    ) {
         let n = pos.len();
         let n_blocks = n.div_ceil(BLOCK);
         self.blocks.resize_with(n_blocks, ListBlock::default);
-        self.blocks.par_iter_mut().enumerate().for_each(|(k, block)| {
-            let range = k * BLOCK..((k + 1) * BLOCK).min(n);
-            block.start.clear();
-            block.nb.clear();
-            block.f.clear();
-            block.start.push(0);
-            for a in range {
-                grid.for_each_neighbour(pos, a, |b, _, r2| {
-                    let r = r2.sqrt();
-                    block.nb.push(b as u32);
-                    block.f.push(if r > 0.0 { kernel.dw_dr(r) / r } else { 0.0 });
-                });
-                block.start.push(block.nb.len() as u32);
-            }
-        });
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, block)| {
+                let range = k * BLOCK..((k + 1) * BLOCK).min(n);
+                block.start.clear();
+                block.nb.clear();
+                block.f.clear();
+                block.start.push(0);
+                for a in range {
+                    grid.for_each_neighbour(pos, a, |b, _, r2| {
+                        let r = r2.sqrt();
+                        block.nb.push(b as u32);
+                        block
+                            .f
+                            .push(if r > 0.0 { kernel.dw_dr(r) / r } else { 0.0 });
+                    });
+                    block.start.push(block.nb.len() as u32);
+                }
+            });
     }
 }
 
@@ -296,7 +312,11 @@ mod tests {
     use proptest::prelude::*;
     use std::collections::BTreeSet;
 
-    fn grid_pairs<V: Vector>(pos: &[V], radius: f64, domain: Option<(V, V)>) -> BTreeSet<(usize, usize)> {
+    fn grid_pairs<V: Vector>(
+        pos: &[V],
+        radius: f64,
+        domain: Option<(V, V)>,
+    ) -> BTreeSet<(usize, usize)> {
         let mut g = NeighbourGrid::new(radius, domain);
         g.build(pos);
         let mut set = BTreeSet::new();
@@ -329,18 +349,20 @@ mod tests {
             2 => (0i32..=10).prop_map(|k| k as f64 * 0.1),
             1 => -50.0f64..50.0,
         ];
-        prop::collection::vec([coord.clone(), coord.clone(), coord], 0..120).prop_map(move |mut v| {
-            let n = v.len();
-            for i in 0..n / 6 {
-                v.push(v[i * 5 % n]);
-            }
-            if dim == 2 {
-                for p in &mut v {
-                    p[2] = 0.0;
+        prop::collection::vec([coord.clone(), coord.clone(), coord], 0..120).prop_map(
+            move |mut v| {
+                let n = v.len();
+                for i in 0..n / 6 {
+                    v.push(v[i * 5 % n]);
                 }
-            }
-            v
-        })
+                if dim == 2 {
+                    for p in &mut v {
+                        p[2] = 0.0;
+                    }
+                }
+                v
+            },
+        )
     }
 
     proptest! {
@@ -363,7 +385,11 @@ mod tests {
 
     #[test]
     fn particles_outside_the_domain_are_counted_and_kept() {
-        let pos = vec![DVec2::new(0.5, 0.5), DVec2::new(3.0, 0.5), DVec2::new(3.05, 0.5)];
+        let pos = vec![
+            DVec2::new(0.5, 0.5),
+            DVec2::new(3.0, 0.5),
+            DVec2::new(3.05, 0.5),
+        ];
         let mut g = NeighbourGrid::new(0.1, Some((DVec2::ZERO, DVec2::ONE)));
         g.build(&pos);
         assert_eq!(g.outside(), 2);
@@ -374,7 +400,9 @@ mod tests {
 
     #[test]
     fn sort_ranks_is_a_permutation_grouping_cells() {
-        let pos: Vec<DVec2> = (0..50).map(|i| DVec2::new((i * 37 % 50) as f64 * 0.02, (i * 11 % 50) as f64 * 0.02)).collect();
+        let pos: Vec<DVec2> = (0..50)
+            .map(|i| DVec2::new((i * 37 % 50) as f64 * 0.02, (i * 11 % 50) as f64 * 0.02))
+            .collect();
         let mut g = NeighbourGrid::new(0.1, None);
         g.build(&pos);
         let mut rank = vec![0; 50];

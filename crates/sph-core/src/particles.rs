@@ -65,9 +65,14 @@ impl<V: Vector> Particles<V> {
     pub fn bytes_per_particle(&self) -> f64 {
         let v = std::mem::size_of::<V>();
         let bytes = (self.pos.capacity() + self.vel.capacity() + self.acc.capacity()) * v
-            + (self.mass.capacity() + self.rho.capacity() + self.p.capacity() + self.drho.capacity()) * 8
+            + (self.mass.capacity()
+                + self.rho.capacity()
+                + self.p.capacity()
+                + self.drho.capacity())
+                * 8
             + (self.id.capacity() + self.ranks.capacity()) * 4
-            + (self.entity.capacity() + self.next_entity.capacity()) * std::mem::size_of::<Entity>();
+            + (self.entity.capacity() + self.next_entity.capacity())
+                * std::mem::size_of::<Entity>();
         bytes as f64 / self.len().max(1) as f64
     }
 
@@ -124,7 +129,11 @@ pub fn gather<V: Vector>(mut parts: ResMut<Particles<V>>, mut q: GatherQuery<V>)
         p.resize(n, n_fluid);
         let (mut next_fluid, mut next_wall) = (0usize, n_fluid);
         for (e, mut slot, .., fluid) in q.iter_mut() {
-            let s = if fluid { &mut next_fluid } else { &mut next_wall };
+            let s = if fluid {
+                &mut next_fluid
+            } else {
+                &mut next_wall
+            };
             slot.0 = *s as u32;
             p.entity[*s] = e;
             *s += 1;
@@ -198,7 +207,10 @@ pub fn scatter<V: Vector>(
 }
 
 /// Rebuilds the cell grid on the current positions and zeroes the rate accumulators.
-pub fn build_neighbours<V: Vector>(mut parts: ResMut<Particles<V>>, mut grid: ResMut<NeighbourGrid<V>>) {
+pub fn build_neighbours<V: Vector>(
+    mut parts: ResMut<Particles<V>>,
+    mut grid: ResMut<NeighbourGrid<V>>,
+) {
     grid.build(&parts.pos);
     parts.acc.iter_mut().for_each(|a| *a = V::ZERO);
     parts.drho.iter_mut().for_each(|d| *d = 0.0);

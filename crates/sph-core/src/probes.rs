@@ -87,7 +87,9 @@ fn cadence<V: Vector>(b: &mut SimBuilder<V>, every: Option<f64>) -> Cadence {
 }
 
 fn add_series<V: Vector>(b: &mut SimBuilder<V>, name: &str, columns: &[&str]) -> usize {
-    b.world_mut().get_resource_or_insert_with(ProbeLog::default).add(name, columns)
+    b.world_mut()
+        .get_resource_or_insert_with(ProbeLog::default)
+        .add(name, columns)
 }
 
 /// The surge front: largest x of the fluid (`front.csv`: `t, x_front`).
@@ -225,7 +227,12 @@ impl Model for PointPressureProbe {
     const SLOT: Slot = Slot::Probe;
     fn validate(&self) -> Result<(), ParamError> {
         check_every(self.every)?;
-        if self.name.is_empty() || !self.name.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-') {
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+        {
             return Err(ParamError {
                 field: "name".into(),
                 value: format!("{:?}", self.name),
@@ -245,17 +252,28 @@ impl Model for PointPressureProbe {
         if self.at.len() != V::DIM {
             return Err(BuildError::Unsupported {
                 model: format!("Pressure probe `{}`", self.name),
-                reason: format!("`at` has {} coordinates in a {}D scene", self.at.len(), V::DIM),
+                reason: format!(
+                    "`at` has {} coordinates in a {}D scene",
+                    self.at.len(),
+                    V::DIM
+                ),
             });
         }
         let series = add_series(b, &self.name, &["t", "p"]);
         let cadence = cadence(b, self.every);
-        let probe = PointProbe { at: V::from_slice(&self.at), series, cadence };
+        let probe = PointProbe {
+            at: V::from_slice(&self.at),
+            series,
+            cadence,
+        };
         let world = b.world_mut();
         if let Some(mut probes) = world.get_resource_mut::<PointProbes<V>>() {
             probes.probes.push(probe);
         } else {
-            world.insert_resource(PointProbes { probes: vec![probe], grid: None });
+            world.insert_resource(PointProbes {
+                probes: vec![probe],
+                grid: None,
+            });
             crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Output, sample_point_pressure::<V, K>));
         }
         Ok(())
@@ -292,7 +310,9 @@ pub fn sample_point_pressure<V: Vector, K: KernelShape>(
     mut log: ResMut<ProbeLog>,
 ) {
     let probes = &mut *probes;
-    let due: Vec<usize> = (0..probes.probes.len()).filter(|&i| probes.probes[i].cadence.due(clock.time)).collect();
+    let due: Vec<usize> = (0..probes.probes.len())
+        .filter(|&i| probes.probes[i].cadence.due(clock.time))
+        .collect();
     if due.is_empty() {
         return;
     }

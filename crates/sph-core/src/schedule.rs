@@ -120,17 +120,27 @@ impl PhaseSchedules {
         let schedules = Phase::ALL.map(|phase| {
             let mut s = Schedule::new(phase);
             s.set_executor(SingleThreadedExecutor::new());
-            let sets: Vec<SphSet> = SphSet::ALL.into_iter().filter(|set| set.phase() == phase).collect();
+            let sets: Vec<SphSet> = SphSet::ALL
+                .into_iter()
+                .filter(|set| set.phase() == phase)
+                .collect();
             for w in sets.windows(2) {
                 s.configure_sets(w[1].after(w[0]));
             }
             s
         });
-        PhaseSchedules { schedules, seq: BTreeMap::new() }
+        PhaseSchedules {
+            schedules,
+            seq: BTreeMap::new(),
+        }
     }
 
     /// Adds systems to `set`, after every system added to `set` before them.
-    pub(crate) fn add<M>(&mut self, set: SphSet, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) {
+    pub(crate) fn add<M>(
+        &mut self,
+        set: SphSet,
+        systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
+    ) {
         let k = self.seq.entry(set).or_insert(0);
         let this = Seq(set, *k);
         *k += 1;

@@ -56,8 +56,20 @@ pub struct Simulation<V: Vector> {
 }
 
 impl<V: Vector> Simulation<V> {
-    pub(crate) fn new(world: World, schedules: PhaseSchedules, stages: usize, components: Vec<ComponentRecord>) -> Self {
-        Simulation { world, schedules, stages, components, initialized: false, _v: Default::default() }
+    pub(crate) fn new(
+        world: World,
+        schedules: PhaseSchedules,
+        stages: usize,
+        components: Vec<ComponentRecord>,
+    ) -> Self {
+        Simulation {
+            world,
+            schedules,
+            stages,
+            components,
+            initialized: false,
+            _v: Default::default(),
+        }
     }
 
     /// The world: entities, components and resources.
@@ -91,7 +103,11 @@ impl<V: Vector> Simulation<V> {
     }
 
     /// Adds systems to a set, after the systems already there.
-    pub fn add_systems<M>(&mut self, set: SphSet, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) {
+    pub fn add_systems<M>(
+        &mut self,
+        set: SphSet,
+        systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
+    ) {
         self.schedules.add(set, systems);
     }
 
@@ -158,7 +174,11 @@ impl<V: Vector> Simulation<V> {
 
     /// Steps until the simulated time reaches `t_end` (the last step is shortened to land on
     /// it), calling `after_step` after each step.
-    pub fn run_until(&mut self, t_end: f64, mut after_step: impl FnMut(&World)) -> Result<(), Divergence> {
+    pub fn run_until(
+        &mut self,
+        t_end: f64,
+        mut after_step: impl FnMut(&World),
+    ) -> Result<(), Divergence> {
         self.initialize()?;
         while !self.reached(t_end) {
             self.step_towards(t_end)?;
@@ -172,7 +192,9 @@ impl<V: Vector> Simulation<V> {
         let mut out = Vec::new();
         for phase in Phase::ALL {
             let schedule = self.schedules.get_mut(phase);
-            schedule.initialize(&mut self.world).expect("schedule builds");
+            schedule
+                .initialize(&mut self.world)
+                .expect("schedule builds");
             if let Ok(systems) = schedule.systems() {
                 for (_, system) in systems {
                     out.push((phase, short_type_name(&system.name().to_string())));
@@ -191,7 +213,10 @@ impl<V: Vector> Simulation<V> {
         let comp: f64 = self
             .components
             .iter()
-            .map(|c| c.bytes as f64 * (if c.fluid { nf } else { 0.0 } + if c.wall { n - nf } else { 0.0 }))
+            .map(|c| {
+                c.bytes as f64
+                    * (if c.fluid { nf } else { 0.0 } + if c.wall { n - nf } else { 0.0 })
+            })
             .sum::<f64>()
             / n;
         comp + arrays

@@ -66,19 +66,32 @@ pub struct DtStats {
 
 impl Default for DtStats {
     fn default() -> Self {
-        DtStats { min: f64::INFINITY, max: 0.0, sum: 0.0, count: 0 }
+        DtStats {
+            min: f64::INFINITY,
+            max: 0.0,
+            sum: 0.0,
+            count: 0,
+        }
     }
 }
 
 impl DtStats {
     /// Mean step, 0 before the first.
     pub fn mean(&self) -> f64 {
-        if self.count == 0 { 0.0 } else { self.sum / self.count as f64 }
+        if self.count == 0 {
+            0.0
+        } else {
+            self.sum / self.count as f64
+        }
     }
 }
 
 /// Acoustic limit `h / (c0 + |v|_max)` over fluid particles.
-pub fn acoustic_limit<V: Vector>(parts: Res<Particles<V>>, props: Res<FluidProperties>, mut limits: ResMut<DtLimits>) {
+pub fn acoustic_limit<V: Vector>(
+    parts: Res<Particles<V>>,
+    props: Res<FluidProperties>,
+    mut limits: ResMut<DtLimits>,
+) {
     let v2 = parts.vel[..parts.n_fluid]
         .par_iter()
         .map(|v| v.length_squared())
@@ -87,8 +100,16 @@ pub fn acoustic_limit<V: Vector>(parts: Res<Particles<V>>, props: Res<FluidPrope
 }
 
 /// Force limit `sqrt(h / |a|_max)` over fluid particles.
-pub fn force_limit<V: Vector>(parts: Res<Particles<V>>, props: Res<FluidProperties>, mut limits: ResMut<DtLimits>) {
-    let a2 = parts.acc.par_iter().map(|a| a.length_squared()).reduce(|| 0.0, f64::max);
+pub fn force_limit<V: Vector>(
+    parts: Res<Particles<V>>,
+    props: Res<FluidProperties>,
+    mut limits: ResMut<DtLimits>,
+) {
+    let a2 = parts
+        .acc
+        .par_iter()
+        .map(|a| a.length_squared())
+        .reduce(|| 0.0, f64::max);
     if a2 > 0.0 {
         limits.push("force", (props.h / a2.sqrt()).sqrt());
     }
@@ -105,7 +126,12 @@ pub fn choose_dt(
     let mut dt = match *control {
         TimeStepControl::Fixed { dt } => dt,
         TimeStepControl::Adaptive { safety } => {
-            safety * limits.0.iter().map(|(_, l)| *l).fold(f64::INFINITY, f64::min)
+            safety
+                * limits
+                    .0
+                    .iter()
+                    .map(|(_, l)| *l)
+                    .fold(f64::INFINITY, f64::min)
         }
     };
     if !dt.is_finite() {

@@ -18,7 +18,10 @@ pub struct ProbeFiles {
 impl ProbeFiles {
     /// Probe files under `run_dir/probes`.
     pub fn new(run_dir: PathBuf) -> Self {
-        ProbeFiles { dir: run_dir.join("probes"), written: Vec::new() }
+        ProbeFiles {
+            dir: run_dir.join("probes"),
+            written: Vec::new(),
+        }
     }
 }
 
@@ -28,7 +31,11 @@ fn format_row(row: &[f64]) -> String {
 }
 
 /// Appends the rows sampled since the last call.
-pub fn write_probe_rows(log: Option<Res<ProbeLog>>, mut files: ResMut<ProbeFiles>, mut status: ResMut<OutputStatus>) {
+pub fn write_probe_rows(
+    log: Option<Res<ProbeLog>>,
+    mut files: ResMut<ProbeFiles>,
+    mut status: ResMut<OutputStatus>,
+) {
     let Some(log) = log else { return };
     if status.error.is_some() {
         return;
@@ -44,7 +51,12 @@ pub fn write_probe_rows(log: Option<Res<ProbeLog>>, mut files: ResMut<ProbeFiles
         }
         let result = (|| -> std::io::Result<()> {
             std::fs::create_dir_all(&files.dir)?;
-            let mut f = std::fs::OpenOptions::new().create(true).append(!new).write(true).truncate(new).open(&path)?;
+            let mut f = std::fs::OpenOptions::new()
+                .create(true)
+                .append(!new)
+                .write(true)
+                .truncate(new)
+                .open(&path)?;
             let mut text = String::new();
             if new {
                 text.push_str(&series.columns.join(","));

@@ -45,11 +45,18 @@ impl Model for VtkOutput {
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
         let world = b.world_mut();
         let Some(dir) = world.get_resource::<RunDirectory>().map(|d| d.0.clone()) else {
-            return Err(BuildError::Requires { model: "Vtk output".into(), needs: "a run directory".into() });
+            return Err(BuildError::Requires {
+                model: "Vtk output".into(),
+                needs: "a run directory".into(),
+            });
         };
         let every = self.every.unwrap_or(world.resource::<OutputInterval>().0);
         world.get_resource_or_insert_with(OutputStatus::default);
-        b.insert_resource(VtkSeries { dir, cadence: Cadence::new(every), frames: Vec::new() });
+        b.insert_resource(VtkSeries {
+            dir,
+            cadence: Cadence::new(every),
+            frames: Vec::new(),
+        });
         b.add_systems(SphSet::Output, write_vtk_frame::<V>);
         Ok(())
     }
@@ -60,7 +67,9 @@ pub fn frame_document<V: Vector>(parts: &Particles<V>, time: f64) -> Vtk {
     let n = parts.len();
     let points: Vec<f64> = parts.pos.iter().flat_map(|x| x.to_array3()).collect();
     let velocity: Vec<f64> = parts.vel.iter().flat_map(|v| v.to_array3()).collect();
-    let kind: Vec<i32> = (0..n).map(|i| if parts.is_fluid(i) { 0 } else { 1 }).collect();
+    let kind: Vec<i32> = (0..n)
+        .map(|i| if parts.is_fluid(i) { 0 } else { 1 })
+        .collect();
     let piece = UnstructuredGridPiece {
         points: IOBuffer::F64(points),
         cells: Cells {
@@ -95,16 +104,25 @@ fn pvd(frames: &[(f64, String)]) -> String {
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
     );
     for (t, file) in frames {
-        s.push_str(&format!("    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"));
+        s.push_str(&format!(
+            "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"
+        ));
     }
     s.push_str("  </Collection>\n</VTKFile>\n");
     s
 }
 
-fn write_frame<V: Vector>(dir: &Path, index: usize, parts: &Particles<V>, time: f64) -> Result<String, String> {
+fn write_frame<V: Vector>(
+    dir: &Path,
+    index: usize,
+    parts: &Particles<V>,
+    time: f64,
+) -> Result<String, String> {
     let name = format!("frames/frame_{index:06}.vtu");
     let mut bytes = Vec::new();
-    frame_document(parts, time).write_xml(&mut bytes).map_err(|e| e.to_string())?;
+    frame_document(parts, time)
+        .write_xml(&mut bytes)
+        .map_err(|e| e.to_string())?;
     write_atomic(&dir.join(&name), &bytes).map_err(|e| e.to_string())?;
     Ok(name)
 }

@@ -58,7 +58,9 @@ pub struct Derived {
 
 fn block_lattice(block: &Block, dx: f64, dim: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
     let Block::Box { min, max, velocity } = block;
-    let n: Vec<usize> = (0..dim).map(|a| ((max[a] - min[a]) / dx + 1e-9).floor() as usize).collect();
+    let n: Vec<usize> = (0..dim)
+        .map(|a| ((max[a] - min[a]) / dx + 1e-9).floor() as usize)
+        .collect();
     let vel = velocity.clone().unwrap_or_else(|| vec![0.0; dim]);
     let total: usize = n.iter().product();
     let mut out = Vec::with_capacity(total);
@@ -86,15 +88,26 @@ pub fn derive(scene: &Scene) -> Derived {
         let Block::Box { min, max, .. } = b;
         top = top.max(max[up]);
         bottom = bottom.min(min[up]);
-        count += (0..dim).map(|a| ((max[a] - min[a]) / dx + 1e-9).floor() as usize).product::<usize>();
+        count += (0..dim)
+            .map(|a| ((max[a] - min[a]) / dx + 1e-9).floor() as usize)
+            .product::<usize>();
     }
     let depth = if top > bottom { top - bottom } else { 0.0 };
-    let g = scene.gravity.as_deref().map(|g| g.iter().map(|x| x * x).sum::<f64>().sqrt()).unwrap_or(0.0);
+    let g = scene
+        .gravity
+        .as_deref()
+        .map(|g| g.iter().map(|x| x * x).sum::<f64>().sqrt())
+        .unwrap_or(0.0);
     let sound_speed = match scene.fluid.sound_speed {
         SoundSpeed::Fixed(c) => c,
         SoundSpeed::SqrtGH(k) => k * (g * depth).sqrt(),
     };
-    Derived { h: scene.resolution.h_factor * dx, sound_speed, depth, fluid_particles: count }
+    Derived {
+        h: scene.resolution.h_factor * dx,
+        sound_speed,
+        depth,
+        fluid_particles: count,
+    }
 }
 
 /// Validates and builds `scene`.
@@ -108,18 +121,28 @@ pub fn build(scene: &Scene, opts: &BuildOptions) -> Result<AnySimulation, SceneE
 }
 
 /// Builds `scene` in dimension `V` (the scene must already be valid).
-pub fn build_dim<V: Vector>(scene: &Scene, opts: &BuildOptions) -> Result<Simulation<V>, SceneError> {
+pub fn build_dim<V: Vector>(
+    scene: &Scene,
+    opts: &BuildOptions,
+) -> Result<Simulation<V>, SceneError> {
     let dim = V::DIM;
     let dx = scene.resolution.dx;
     let derived = derive(scene);
     if derived.sound_speed <= 0.0 || !derived.sound_speed.is_finite() {
         return Err(SceneError::invalid(
             "fluid.sound_speed",
-            format!("{:?} (c0 = {})", scene.fluid.sound_speed, derived.sound_speed),
+            format!(
+                "{:?} (c0 = {})",
+                scene.fluid.sound_speed, derived.sound_speed
+            ),
             "a speed of sound > 0: SqrtGH needs fluid blocks with depth and gravity",
         ));
     }
-    let gravity = scene.gravity.as_deref().map(V::from_slice).unwrap_or(V::ZERO);
+    let gravity = scene
+        .gravity
+        .as_deref()
+        .map(V::from_slice)
+        .unwrap_or(V::ZERO);
     let tank = Tank {
         min: V::from_slice(&scene.tank.min),
         max: V::from_slice(&scene.tank.max),
@@ -133,7 +156,10 @@ pub fn build_dim<V: Vector>(scene: &Scene, opts: &BuildOptions) -> Result<Simula
     }
     let mut top = tank.max + pad;
     if tank.open_top {
-        top.set(dim - 1, top.get(dim - 1) + (tank.max.get(dim - 1) - tank.min.get(dim - 1)));
+        top.set(
+            dim - 1,
+            top.get(dim - 1) + (tank.max.get(dim - 1) - tank.min.get(dim - 1)),
+        );
     }
     let config = SimConfig {
         dx,
@@ -152,15 +178,25 @@ pub fn build_dim<V: Vector>(scene: &Scene, opts: &BuildOptions) -> Result<Simula
         b.insert_resource(RunDirectory(dir.clone()));
     }
     for block in &scene.blocks {
-        b.add_fluid(block_lattice(block, dx, dim).into_iter().map(|(x, v)| ParticleInit {
-            pos: V::from_slice(&x),
-            vel: V::from_slice(&v),
-        }));
+        b.add_fluid(
+            block_lattice(block, dx, dim)
+                .into_iter()
+                .map(|(x, v)| ParticleInit {
+                    pos: V::from_slice(&x),
+                    vel: V::from_slice(&v),
+                }),
+        );
     }
     // Hydrostatic start when gravity points down the last axis: each particle is under the
     // highest block that covers it horizontally (within 4h, so walls beside a block count).
     let up = dim - 1;
-    let down = (0..dim).all(|a| if a == up { gravity.get(a) < 0.0 } else { gravity.get(a) == 0.0 });
+    let down = (0..dim).all(|a| {
+        if a == up {
+            gravity.get(a) < 0.0
+        } else {
+            gravity.get(a) == 0.0
+        }
+    });
     if down {
         let boxes: Vec<(Vec<f64>, Vec<f64>)> = scene
             .blocks
@@ -171,7 +207,9 @@ pub fn build_dim<V: Vector>(scene: &Scene, opts: &BuildOptions) -> Result<Simula
         b.set_hydrostatic_surface(move |x: V| {
             boxes
                 .iter()
-                .filter(|(min, max)| (0..up).all(|a| x.get(a) >= min[a] - reach && x.get(a) <= max[a] + reach))
+                .filter(|(min, max)| {
+                    (0..up).all(|a| x.get(a) >= min[a] - reach && x.get(a) <= max[a] + reach)
+                })
                 .map(|(_, max)| max[up])
                 .reduce(f64::max)
         });

@@ -52,14 +52,26 @@ pub enum SceneError {
 
 impl SceneError {
     /// An [`SceneError::Invalid`] for `field`.
-    pub fn invalid(field: impl Into<String>, value: impl ToString, expected: impl Into<String>) -> Self {
-        SceneError::Invalid { field: field.into(), value: value.to_string(), expected: expected.into() }
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl ToString,
+        expected: impl Into<String>,
+    ) -> Self {
+        SceneError::Invalid {
+            field: field.into(),
+            value: value.to_string(),
+            expected: expected.into(),
+        }
     }
 }
 
 impl From<(String, sph_core::model::ParamError)> for SceneError {
     fn from((prefix, e): (String, sph_core::model::ParamError)) -> Self {
         let e = e.within(&prefix);
-        SceneError::Invalid { field: e.field, value: e.value, expected: e.expected }
+        SceneError::Invalid {
+            field: e.field,
+            value: e.value,
+            expected: e.expected,
+        }
     }
 }

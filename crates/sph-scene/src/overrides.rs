@@ -13,17 +13,25 @@ use serde_json::Value;
 use sph_core::model::Registry;
 
 /// Applies `assignments` (`PATH=VALUE`, VALUE in JSON syntax or a bare name) in order.
-pub fn apply_overrides(scene: &Scene, assignments: &[String], registry: &Registry) -> Result<Scene, SceneError> {
+pub fn apply_overrides(
+    scene: &Scene,
+    assignments: &[String],
+    registry: &Registry,
+) -> Result<Scene, SceneError> {
     let mut scene = scene.clone();
     for assignment in assignments {
-        let err = |message: String| SceneError::Override { assignment: assignment.clone(), message };
+        let err = |message: String| SceneError::Override {
+            assignment: assignment.clone(),
+            message,
+        };
         let (path, text) = assignment
             .split_once('=')
             .ok_or_else(|| err("expected PATH=VALUE, e.g. resolution.dx=0.005".into()))?;
         let value = parse_value(text.trim()).map_err(err)?;
         let mut tree = serde_json::to_value(&scene).expect("scenes serialise to JSON");
         set_path(&mut tree, path.trim(), value).map_err(err)?;
-        scene = with_registry(registry, || serde_json::from_value::<Scene>(tree)).map_err(|e| err(e.to_string()))?;
+        scene = with_registry(registry, || serde_json::from_value::<Scene>(tree))
+            .map_err(|e| err(e.to_string()))?;
     }
     Ok(scene)
 }
@@ -32,7 +40,11 @@ fn parse_value(text: &str) -> Result<Value, String> {
     if let Ok(v) = serde_json::from_str::<Value>(text) {
         return Ok(v);
     }
-    if !text.is_empty() && text.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-' || c == '.' || c == '/') {
+    if !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_alphanumeric() || c == '_' || c == '-' || c == '.' || c == '/')
+    {
         return Ok(Value::String(text.to_string()));
     }
     Err(format!(
@@ -61,7 +73,11 @@ fn set_path(tree: &mut Value, path: &str, value: Value) -> Result<(), String> {
             walked = join(&walked, &variant);
             node = node.get_mut(&variant).expect("present");
         }
-        let here = if walked.is_empty() { "the scene".to_string() } else { format!("`{walked}`") };
+        let here = if walked.is_empty() {
+            "the scene".to_string()
+        } else {
+            format!("`{walked}`")
+        };
         node = match node {
             Value::Object(map) => {
                 if !map.contains_key(*key) {
@@ -78,9 +94,9 @@ fn set_path(tree: &mut Value, path: &str, value: Value) -> Result<(), String> {
                 let idx: usize = key
                     .parse()
                     .map_err(|_| format!("{here} is a list: use an index 0..{n}, not `{key}`"))?;
-                items
-                    .get_mut(idx)
-                    .ok_or_else(|| format!("index {idx} is out of range in {here}: it has {n} entries"))?
+                items.get_mut(idx).ok_or_else(|| {
+                    format!("index {idx} is out of range in {here}: it has {n} entries")
+                })?
             }
             other => {
                 return Err(format!("{here} is {other}, which has no field `{key}`"));
@@ -96,5 +112,9 @@ fn set_path(tree: &mut Value, path: &str, value: Value) -> Result<(), String> {
 }
 
 fn join(a: &str, b: &str) -> String {
-    if a.is_empty() { b.to_string() } else { format!("{a}.{b}") }
+    if a.is_empty() {
+        b.to_string()
+    } else {
+        format!("{a}.{b}")
+    }
 }

@@ -16,17 +16,22 @@ pub fn ron_options() -> ron::Options {
 
 /// Parses scene text; `path` is only used in messages.
 pub fn parse_str(text: &str, path: &Path, registry: &Registry) -> Result<Scene, SceneError> {
-    with_registry(registry, || ron_options().from_str::<Scene>(text)).map_err(|e| SceneError::Parse {
-        path: path.to_path_buf(),
-        line: e.span.start.line,
-        column: e.span.start.col,
-        message: e.code.to_string(),
+    with_registry(registry, || ron_options().from_str::<Scene>(text)).map_err(|e| {
+        SceneError::Parse {
+            path: path.to_path_buf(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        }
     })
 }
 
 /// Reads and parses a scene file.
 pub fn parse_file(path: &Path, registry: &Registry) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     parse_str(&text, path, registry)
 }
 

@@ -148,6 +148,9 @@ fn default_interval() -> f64 {
 
 impl Default for OutputSettings {
     fn default() -> Self {
-        OutputSettings { dir: None, interval: default_interval() }
+        OutputSettings {
+            dir: None,
+            interval: default_interval(),
+        }
     }
 }

@@ -24,7 +24,9 @@ pub fn with_registry<T>(registry: &Registry, f: impl FnOnce() -> T) -> T {
 fn lookup(slot: Slot, name: &str) -> Result<Registration, String> {
     REGISTRY.with(|r| {
         let r = r.borrow();
-        let registry = r.as_ref().ok_or("model names can only be read through sph_scene::with_registry")?;
+        let registry = r
+            .as_ref()
+            .ok_or("model names can only be read through sph_scene::with_registry")?;
         registry.get(slot, name).ok_or_else(|| {
             format!(
                 "unknown {} model `{name}`; known {} models: {}",
@@ -70,7 +72,11 @@ struct EntryVisitor(Slot);
 impl<'de> Visitor<'de> for EntryVisitor {
     type Value = ModelEntry;
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        write!(f, "a {} model, as `Name` or `Name(parameter: value, ...)`", self.0.label())
+        write!(
+            f,
+            "a {} model, as `Name` or `Name(parameter: value, ...)`",
+            self.0.label()
+        )
     }
     fn visit_enum<A: EnumAccess<'de>>(self, data: A) -> Result<ModelEntry, A::Error> {
         let (Ident(name), variant): (Ident, A::Variant) = data.variant()?;

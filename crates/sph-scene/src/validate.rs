@@ -7,14 +7,22 @@ use sph_core::prelude::*;
 
 fn finite_vec(field: &str, v: &[f64], dim: usize) -> Result<(), SceneError> {
     if v.len() != dim || v.iter().any(|x| !x.is_finite()) {
-        return Err(SceneError::invalid(field, format!("{v:?}"), format!("{dim} finite coordinates")));
+        return Err(SceneError::invalid(
+            field,
+            format!("{v:?}"),
+            format!("{dim} finite coordinates"),
+        ));
     }
     Ok(())
 }
 
 fn positive(field: &str, x: f64) -> Result<(), SceneError> {
     if !(x.is_finite() && x > 0.0) {
-        return Err(SceneError::invalid(field, x, format!("a finite {field} > 0")));
+        return Err(SceneError::invalid(
+            field,
+            x,
+            format!("a finite {field} > 0"),
+        ));
     }
     Ok(())
 }
@@ -33,14 +41,22 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     let (lo, hi) = H_FACTOR_RANGE;
     let hf = scene.resolution.h_factor;
     if !(lo..=hi).contains(&hf) {
-        return Err(SceneError::invalid("resolution.h_factor", hf, format!("{lo} <= h_factor <= {hi}")));
+        return Err(SceneError::invalid(
+            "resolution.h_factor",
+            hf,
+            format!("{lo} <= h_factor <= {hi}"),
+        ));
     }
     positive("fluid.density", scene.fluid.density)?;
     match scene.fluid.sound_speed {
         SoundSpeed::Fixed(c) => positive("fluid.sound_speed", c)?,
         SoundSpeed::SqrtGH(k) => {
             if !(1.0..=1000.0).contains(&k) {
-                return Err(SceneError::invalid("fluid.sound_speed.SqrtGH", k, "1 <= k <= 1000"));
+                return Err(SceneError::invalid(
+                    "fluid.sound_speed.SqrtGH",
+                    k,
+                    "1 <= k <= 1000",
+                ));
             }
             let g = scene.gravity.as_deref().unwrap_or(&[]);
             if g.iter().all(|x| *x == 0.0) {
@@ -62,7 +78,10 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             return Err(SceneError::invalid(
                 "tank.max",
                 format!("{:?}", scene.tank.max),
-                format!("greater than tank.min = {:?} in every coordinate", scene.tank.min),
+                format!(
+                    "greater than tank.min = {:?} in every coordinate",
+                    scene.tank.min
+                ),
             ));
         }
     }
@@ -99,7 +118,11 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     match scene.time_step {
         TimeStepControl::Adaptive { safety } => {
             if !(safety > 0.0 && safety <= 1.0) {
-                return Err(SceneError::invalid("time_step.Adaptive.safety", safety, "0 < safety <= 1"));
+                return Err(SceneError::invalid(
+                    "time_step.Adaptive.safety",
+                    safety,
+                    "0 < safety <= 1",
+                ));
             }
         }
         TimeStepControl::Fixed { dt } => positive("time_step.Fixed.dt", dt)?,

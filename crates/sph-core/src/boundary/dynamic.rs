@@ -28,7 +28,9 @@ fn default_layers() -> u32 {
 
 impl Default for DynamicBoundary {
     fn default() -> Self {
-        DynamicBoundary { layers: default_layers() }
+        DynamicBoundary {
+            layers: default_layers(),
+        }
     }
 }
 
@@ -63,13 +65,16 @@ pub fn tank_walls<V: Vector>(tank: &Tank<V>, dx: f64, layers: usize) -> Vec<Part
     let mut idx = lo;
     loop {
         let mut x = V::ZERO;
-        for a in 0..d {
-            x.set(a, tank.min.get(a) + (idx[a] as f64 + 0.5) * dx);
+        for (a, i) in idx.iter().enumerate().take(d) {
+            x.set(a, tank.min.get(a) + (*i as f64 + 0.5) * dx);
         }
         let inside = (0..d).all(|a| x.get(a) > tank.min.get(a) && x.get(a) < tank.max.get(a));
         let above = x.get(d - 1) > tank.max.get(d - 1);
-        if !inside && !(tank.open_top && above) {
-            out.push(ParticleInit { pos: x, vel: V::ZERO });
+        if !(inside || (tank.open_top && above)) {
+            out.push(ParticleInit {
+                pos: x,
+                vel: V::ZERO,
+            });
         }
         // Next lattice index (x fastest).
         let mut a = 0;
@@ -91,7 +96,9 @@ pub fn tank_walls<V: Vector>(tank: &Tank<V>, dx: f64, layers: usize) -> Vec<Part
 pub fn wall_density_floor<V: Vector>(mut parts: ResMut<Particles<V>>, props: Res<FluidProperties>) {
     let nf = parts.n_fluid;
     let rho0 = props.rest_density;
-    parts.rho[nf..].par_iter_mut().for_each(|r| *r = r.max(rho0));
+    parts.rho[nf..]
+        .par_iter_mut()
+        .for_each(|r| *r = r.max(rho0));
 }
 
 #[cfg(test)]
@@ -101,12 +108,19 @@ mod tests {
 
     #[test]
     fn tank_walls_surround_the_interior_with_the_given_layers() {
-        let tank = Tank { min: DVec2::ZERO, max: DVec2::new(1.0, 0.5), open_top: true };
+        let tank = Tank {
+            min: DVec2::ZERO,
+            max: DVec2::new(1.0, 0.5),
+            open_top: true,
+        };
         let walls = tank_walls(&tank, 0.1, 2);
         // Bottom: 14 columns x 2 layers; sides: 2 x 2 columns x 5 rows.
         assert_eq!(walls.len(), 14 * 2 + 2 * 2 * 5);
         assert!(walls.iter().all(|p| p.pos.y < 0.5));
-        let closed = Tank { open_top: false, ..tank };
+        let closed = Tank {
+            open_top: false,
+            ..tank
+        };
         assert_eq!(tank_walls(&closed, 0.1, 2).len(), 14 * 2 * 2 + 2 * 2 * 5);
     }
 }

@@ -52,7 +52,8 @@ impl Model for ContinuityDensity {
     fn validate(&self) -> Result<(), ParamError> {
         match self.diffusion {
             DensityDiffusion::None => Ok(()),
-            DensityDiffusion::MolteniColagrossi { delta } | DensityDiffusion::Fourtakas { delta } => {
+            DensityDiffusion::MolteniColagrossi { delta }
+            | DensityDiffusion::Fourtakas { delta } => {
                 ParamError::check_range("delta", delta, 0.0, 1.0).map_err(|e| e.within("diffusion"))
             }
         }
@@ -69,7 +70,11 @@ impl Model for ContinuityDensity {
             (_, Some(t)) => (t.b, t.gamma),
             (_, None) => (1.0, 1.0),
         };
-        b.insert_resource(ContinuityConfig { diffusion: self.diffusion, tait_b: hydro.0, gamma: hydro.1 });
+        b.insert_resource(ContinuityConfig {
+            diffusion: self.diffusion,
+            tait_b: hydro.0,
+            gamma: hydro.1,
+        });
         b.use_density_rate();
         b.add_systems(SphSet::Density, continuity::<V>);
         Ok(())
@@ -108,24 +113,28 @@ pub fn continuity<V: Vector>(
     let diffuse = delta > 0.0;
     let coef = delta * h * props.sound_speed;
     let (g, inv_gamma, hydro) = (gravity.0, 1.0 / cfg.gamma, rho0 / cfg.tait_b);
-    p.drho.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, out)| {
-        let (va, rho_a) = (vel[a], rho[a]);
-        let fluid_a = a < nf;
-        let (mut d, mut diff) = (0.0, 0.0);
-        list.for_each(pos, a, |b, r_ab, f| {
-            d += mass[b] * f * (va - vel[b]).dot(r_ab);
-            if diffuse && fluid_a && b < nf {
-                let mut psi = rho_a - rho[b];
-                if fourtakas {
-                    psi -= rho0 * (pow_1p(hydro * g.dot(r_ab), inv_gamma) - 1.0);
+    p.drho
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(a, out)| {
+            let (va, rho_a) = (vel[a], rho[a]);
+            let fluid_a = a < nf;
+            let (mut d, mut diff) = (0.0, 0.0);
+            list.for_each(pos, a, |b, r_ab, f| {
+                d += mass[b] * f * (va - vel[b]).dot(r_ab);
+                if diffuse && fluid_a && b < nf {
+                    let mut psi = rho_a - rho[b];
+                    if fourtakas {
+                        psi -= rho0 * (pow_1p(hydro * g.dot(r_ab), inv_gamma) - 1.0);
+                    }
+                    // r dW/dr = F r^2.
+                    let r2 = r_ab.length_squared();
+                    diff += 2.0 * psi * f * r2 / (r2 + eta2) * mass[b] / rho[b];
                 }
-                // r dW/dr = F r^2.
-                let r2 = r_ab.length_squared();
-                diff += 2.0 * psi * f * r2 / (r2 + eta2) * mass[b] / rho[b];
-            }
+            });
+            *out = d + coef * diff;
         });
-        *out = d + coef * diff;
-    });
 }
 
 /// `(1 + x)^e`: a third-order Taylor series for `|x| < 1e-3` (relative error below 1e-12,

@@ -34,9 +34,13 @@ pub fn summation_density<V: Vector, K: KernelShape>(
     let p = &mut *parts;
     let (pos, mass) = (&p.pos, &p.mass);
     let w0 = kernel.w(0.0);
-    p.rho.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, rho_a)| {
-        let mut s = mass[a] * w0;
-        grid.for_each_neighbour(pos, a, |b, _, r2| s += mass[b] * kernel.w(r2.sqrt()));
-        *rho_a = s;
-    });
+    p.rho
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(a, rho_a)| {
+            let mut s = mass[a] * w0;
+            grid.for_each_neighbour(pos, a, |b, _, r2| s += mass[b] * kernel.w(r2.sqrt()));
+            *rho_a = s;
+        });
 }

@@ -50,16 +50,20 @@ pub fn artificial_viscosity<V: Vector>(
     let h = props.h;
     let eta2 = 0.01 * h * h;
     let (alpha_c, beta) = (visc.alpha * props.sound_speed, visc.beta);
-    p.acc.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, acc)| {
-        let mut s = V::ZERO;
-        list.for_each(pos, a, |b, r_ab, f| {
-            let vr = (vel[a] - vel[b]).dot(r_ab);
-            if vr < 0.0 {
-                let mu = h * vr / (r_ab.length_squared() + eta2);
-                let pi = (-alpha_c * mu + beta * mu * mu) / (0.5 * (rho[a] + rho[b]));
-                s -= r_ab * (f * mass[b] * pi);
-            }
+    p.acc
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(a, acc)| {
+            let mut s = V::ZERO;
+            list.for_each(pos, a, |b, r_ab, f| {
+                let vr = (vel[a] - vel[b]).dot(r_ab);
+                if vr < 0.0 {
+                    let mu = h * vr / (r_ab.length_squared() + eta2);
+                    let pi = (-alpha_c * mu + beta * mu * mu) / (0.5 * (rho[a] + rho[b]));
+                    s -= r_ab * (f * mass[b] * pi);
+                }
+            });
+            *acc += s;
         });
-        *acc += s;
-    });
 }

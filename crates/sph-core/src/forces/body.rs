@@ -18,7 +18,10 @@ pub trait BodyForce<V: Vector>: Send + Sync + 'static {
 pub struct BodyForceModel<F>(pub F);
 
 /// Adds `F`'s acceleration to every fluid particle.
-pub fn body_force<V: Vector, F: BodyForce<V>>(mut parts: ResMut<Particles<V>>, force: Res<BodyForceModel<F>>) {
+pub fn body_force<V: Vector, F: BodyForce<V>>(
+    mut parts: ResMut<Particles<V>>,
+    force: Res<BodyForceModel<F>>,
+) {
     let p = &mut *parts;
     let nf = p.n_fluid;
     let f = &force.0;

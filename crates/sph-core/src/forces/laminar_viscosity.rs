@@ -59,14 +59,19 @@ pub fn laminar_viscosity<V: Vector>(
     let h = props.h;
     let eta2 = 0.01 * h * h;
     let nu = visc.nu;
-    p.acc.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, acc)| {
-        let mut s = V::ZERO;
-        list.for_each(pos, a, |b, r_ab, f| {
-            // r_ab . grad W / (r^2 + eta^2) = F r^2 / (r^2 + eta^2).
-            let r2 = r_ab.length_squared();
-            let coef = mass[b] * nu * (rho[a] + rho[b]) / (rho[a] * rho[b]) * f * r2 / (r2 + eta2);
-            s += (vel[a] - vel[b]) * coef;
+    p.acc
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(a, acc)| {
+            let mut s = V::ZERO;
+            list.for_each(pos, a, |b, r_ab, f| {
+                // r_ab . grad W / (r^2 + eta^2) = F r^2 / (r^2 + eta^2).
+                let r2 = r_ab.length_squared();
+                let coef =
+                    mass[b] * nu * (rho[a] + rho[b]) / (rho[a] * rho[b]) * f * r2 / (r2 + eta2);
+                s += (vel[a] - vel[b]) * coef;
+            });
+            *acc += s;
         });
-        *acc += s;
-    });
 }

@@ -31,12 +31,16 @@ impl Model for PressureGradient {
 pub fn pressure_gradient<V: Vector>(mut parts: ResMut<Particles<V>>, list: Res<NeighbourList>) {
     let p = &mut *parts;
     let (pos, mass, rho, pr) = (&p.pos, &p.mass, &p.rho, &p.p);
-    p.acc.par_iter_mut().enumerate().with_min_len(256).for_each(|(a, acc)| {
-        let pa = pr[a] / (rho[a] * rho[a]);
-        let mut s = V::ZERO;
-        list.for_each(pos, a, |b, r_ab, f| {
-            s -= r_ab * (f * mass[b] * (pa + pr[b] / (rho[b] * rho[b])));
+    p.acc
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(a, acc)| {
+            let pa = pr[a] / (rho[a] * rho[a]);
+            let mut s = V::ZERO;
+            list.for_each(pos, a, |b, r_ab, f| {
+                s -= r_ab * (f * mass[b] * (pa + pr[b] / (rho[b] * rho[b])));
+            });
+            *acc += s;
         });
-        *acc += s;
-    });
 }

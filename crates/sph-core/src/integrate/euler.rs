@@ -40,5 +40,8 @@ pub fn euler_update<V: Vector>(mut parts: ResMut<Particles<V>>, clock: Res<SimCl
             *x += *v * dt;
             *v += *a * dt;
         });
-    p.rho.par_iter_mut().zip(p.drho.par_iter()).for_each(|(r, d)| *r += d * dt);
+    p.rho
+        .par_iter_mut()
+        .zip(p.drho.par_iter())
+        .for_each(|(r, d)| *r += d * dt);
 }

@@ -38,7 +38,11 @@ impl Model for Leapfrog {
 }
 
 /// First half kick and the drift, with the rates of the previous step.
-pub fn kick_drift<V: Vector>(mut parts: ResMut<Particles<V>>, mut state: ResMut<LeapfrogState>, clock: Res<SimClock>) {
+pub fn kick_drift<V: Vector>(
+    mut parts: ResMut<Particles<V>>,
+    mut state: ResMut<LeapfrogState>,
+    clock: Res<SimClock>,
+) {
     let half = 0.5 * clock.dt;
     let dt = clock.dt;
     let p = &mut *parts;
@@ -64,7 +68,11 @@ pub fn kick_drift<V: Vector>(mut parts: ResMut<Particles<V>>, mut state: ResMut<
 }
 
 /// Second half kick with the new rates.
-pub fn kick<V: Vector>(mut parts: ResMut<Particles<V>>, state: Res<LeapfrogState>, clock: Res<SimClock>) {
+pub fn kick<V: Vector>(
+    mut parts: ResMut<Particles<V>>,
+    state: Res<LeapfrogState>,
+    clock: Res<SimClock>,
+) {
     let half = 0.5 * clock.dt;
     let p = &mut *parts;
     let nf = p.n_fluid;

@@ -30,7 +30,11 @@ pub struct SymplecticState<V: Vector> {
 
 impl<V: Vector> Default for SymplecticState<V> {
     fn default() -> Self {
-        SymplecticState { pos: Vec::new(), vel: Vec::new(), rho: Vec::new() }
+        SymplecticState {
+            pos: Vec::new(),
+            vel: Vec::new(),
+            rho: Vec::new(),
+        }
     }
 }
 
@@ -75,7 +79,10 @@ pub fn symplectic_update<V: Vector>(
                 *x += *v * half;
                 *v += *a * half;
             });
-        p.rho.par_iter_mut().zip(p.drho.par_iter()).for_each(|(r, d)| *r += d * half);
+        p.rho
+            .par_iter_mut()
+            .zip(p.drho.par_iter())
+            .for_each(|(r, d)| *r += d * half);
     } else {
         p.pos[..nf]
             .par_iter_mut()

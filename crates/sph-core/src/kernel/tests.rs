@@ -87,7 +87,11 @@ fn lattice_partition_of_unity<S: KernelShape>(dim: usize, h_factor: f64) {
     let vol = dx.powi(dim as i32);
     let n = (k.radius() / dx).ceil() as i64 + 1;
     let (mut sum, mut grad) = (0.0, DVec3::ZERO);
-    let zs: Vec<i64> = if dim == 3 { (-n..=n).collect() } else { vec![0] };
+    let zs: Vec<i64> = if dim == 3 {
+        (-n..=n).collect()
+    } else {
+        vec![0]
+    };
     let origin = DVec3::new(0.013, -0.021, if dim == 3 { 0.007 } else { 0.0 }) * dx;
     for i in -n..=n {
         for j in -n..=n {
