@@ -48,9 +48,11 @@ pub fn interpolate(table: &[(f64, f64)], x: f64) -> Option<f64> {
         })
 }
 
-/// The built-in models of sph-core.
+/// The built-in models of sph-core and sph-io.
 pub fn registry() -> Registry {
-    Registry::with_builtins()
+    let mut r = Registry::with_builtins();
+    sph_io::register(&mut r);
+    r
 }
 
 /// A shipped scene with overrides applied (outputs that write files removed).

@@ -4,6 +4,7 @@ use crate::progress::Progress;
 use crate::{EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_OK, RunArgs, bad_input, load};
 use sph_core::diagnostics::Divergence;
 use sph_core::model::Registry;
+use sph_core::neighbours::NeighbourGrid;
 use sph_core::particles::Particles;
 use sph_core::simulation::Simulation;
 use sph_core::timestep::DtStats;
@@ -132,6 +133,12 @@ fn drive<V: Vector>(
             mean: stats.mean(),
             max: stats.max,
         },
+        phase_seconds: sim
+            .phase_seconds()
+            .iter()
+            .map(|(phase, secs)| (format!("{phase:?}").to_lowercase(), *secs))
+            .collect(),
+        particles_outside_domain: sim.world().resource::<NeighbourGrid<V>>().outside(),
         bytes_per_particle: sim.bytes_per_particle(),
         threads: rayon::current_num_threads(),
         status: if outcome.is_ok() && io_error.is_none() {

@@ -52,6 +52,7 @@ pub struct Simulation<V: Vector> {
     stages: usize,
     components: Vec<ComponentRecord>,
     initialized: bool,
+    phase_seconds: [f64; 4],
     _v: std::marker::PhantomData<V>,
 }
 
@@ -68,6 +69,7 @@ impl<V: Vector> Simulation<V> {
             stages,
             components,
             initialized: false,
+            phase_seconds: [0.0; 4],
             _v: Default::default(),
         }
     }
@@ -112,7 +114,14 @@ impl<V: Vector> Simulation<V> {
     }
 
     fn run(&mut self, phase: Phase) {
+        let start = std::time::Instant::now();
         self.schedules.run(phase, &mut self.world);
+        self.phase_seconds[phase as usize] += start.elapsed().as_secs_f64();
+    }
+
+    /// Wall seconds spent in each phase so far (Begin, Evaluate, Integrate, End).
+    pub fn phase_seconds(&self) -> [(Phase, f64); 4] {
+        [0, 1, 2, 3].map(|i| (Phase::ALL[i], self.phase_seconds[i]))
     }
 
     fn status(&self) -> Result<(), Divergence> {

@@ -63,6 +63,12 @@ pub struct Summary {
     pub wall_seconds_per_simulated_second: f64,
     /// Time-step statistics.
     pub dt: DtSummary,
+    /// Wall seconds per phase of the step: gather and time step (`begin`), neighbours,
+    /// density, pressure and forces (`evaluate`), updates (`integrate`), diagnostics, scatter
+    /// and output (`end`).
+    pub phase_seconds: std::collections::BTreeMap<String, f64>,
+    /// Particles outside the nominal domain (tank and margin) at the end.
+    pub particles_outside_domain: usize,
     /// Bytes per particle (components and contiguous arrays).
     pub bytes_per_particle: f64,
     /// Rayon worker threads.
