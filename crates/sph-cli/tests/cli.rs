@@ -12,7 +12,7 @@ const SCENE: &str = r#"(
     blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.3])],
     density: Continuity(diffusion: Fourtakas(delta: 0.1)),
     viscosity: Artificial(alpha: 0.02),
-    boundary: DynamicParticles(layers: 3),
+    boundaries: [DynamicParticles(layers: 3)],
     integrator: Symplectic,
     end_time: 0.02,
     output: (interval: 0.01),
@@ -120,6 +120,11 @@ fn values_out_of_range_name_field_value_and_range() {
         &SCENE.replace("max: [0.5, 0.3]", "max: [0.8, 0.3]"),
         &[],
         &["blocks[0]", "inside the tank"],
+    );
+    rejects(
+        &SCENE.replace("at: [0.25, 0.05]", "at: [0.25, -0.5]"),
+        &[],
+        &["probes[1].at = [0.25, -0.5]", "inside the tank"],
     );
     rejects(SCENE, &["--end=-1"], &["--end -1"]);
 }

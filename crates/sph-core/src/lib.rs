@@ -7,6 +7,8 @@
 //! ([`particles`]) found with a uniform cell grid ([`neighbours`]). This crate knows nothing of
 //! files or scene formats.
 
+pub use bevy_ecs;
+
 pub mod boundary;
 pub mod builder;
 mod builtins;

@@ -219,7 +219,7 @@ pub fn build_dim<V: Vector>(
     entries.push(&pressure);
     entries.extend(scene.viscosity.iter().map(|v| &v.0));
     entries.extend(scene.forces.iter().map(|f| &f.0));
-    entries.push(&scene.boundary.0);
+    entries.extend(scene.boundaries.iter().map(|b| &b.0));
     entries.push(&scene.integrator.0);
     entries.extend(scene.probes.iter().map(|p| &p.0));
     entries.extend(scene.outputs.iter().map(|o| &o.0));

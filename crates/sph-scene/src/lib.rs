@@ -17,7 +17,7 @@
 //!     blocks: [Box(min: [0.0, 0.0], max: [1.0, 0.5])],
 //!     density: Continuity(diffusion: Fourtakas(delta: 0.1)),
 //!     viscosity: Artificial(alpha: 0.02),
-//!     boundary: DynamicParticles(layers: 3),
+//!     boundaries: [DynamicParticles(layers: 3)],
 //!     integrator: Symplectic,
 //!     end_time: 0.01,
 //! )"#;

@@ -36,8 +36,9 @@ pub struct Scene {
     /// Further forces (the pressure gradient and gravity are always there).
     #[serde(default)]
     pub forces: Vec<ForceModel>,
-    /// Wall treatment.
-    pub boundary: BoundaryModel,
+    /// Wall treatments; none by default (fluid then only meets the tank's nominal domain).
+    #[serde(default)]
+    pub boundaries: Vec<BoundaryModel>,
     /// Time integrator.
     pub integrator: IntegratorModel,
     /// Time-step control.

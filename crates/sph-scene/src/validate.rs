@@ -135,10 +135,27 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     for (i, f) in scene.forces.iter().enumerate() {
         model(format!("forces[{i}]"), &f.0)?;
     }
-    model("boundary".into(), &scene.boundary.0)?;
+    for (i, b) in scene.boundaries.iter().enumerate() {
+        model(format!("boundaries[{i}]"), &b.0)?;
+    }
     model("integrator".into(), &scene.integrator.0)?;
     for (i, p) in scene.probes.iter().enumerate() {
         model(format!("probes[{i}]"), &p.0)?;
+        if let Some(probe) = p.0.get::<PointPressureProbe>() {
+            let inside = probe.at.len() == dim
+                && (0..dim)
+                    .all(|a| probe.at[a] >= scene.tank.min[a] && probe.at[a] <= scene.tank.max[a]);
+            if !inside {
+                return Err(SceneError::invalid(
+                    format!("probes[{i}].at"),
+                    format!("{:?}", probe.at),
+                    format!(
+                        "a point inside the tank, from {:?} to {:?}",
+                        scene.tank.min, scene.tank.max
+                    ),
+                ));
+            }
+        }
     }
     for (i, o) in scene.outputs.iter().enumerate() {
         model(format!("outputs[{i}]"), &o.0)?;

@@ -13,7 +13,7 @@ const TEXT: &str = r#"(
     blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: [1.0, 0.0])],
     density: Summation,
     viscosity: Laminar(nu: 1e-3),
-    boundary: DynamicParticles(),
+    boundaries: [DynamicParticles()],
     integrator: Leapfrog,
     time_step: Fixed(dt: 1e-4),
     end_time: 0.01,
@@ -29,7 +29,14 @@ fn defaults_are_filled_in() {
     assert_eq!(s.resolution.h_factor, 1.414);
     assert_eq!(s.kernel, sph_core::kernel::KernelKind::WendlandC2);
     assert_eq!(s.equation_of_state.0.name(), "Tait");
-    assert_eq!(s.boundary.0.get::<sph_core::boundary::DynamicBoundary>().unwrap().layers, 3);
+    assert_eq!(
+        s.boundaries[0]
+            .0
+            .get::<sph_core::boundary::DynamicBoundary>()
+            .unwrap()
+            .layers,
+        3
+    );
     assert_eq!(s.output.interval, 0.02);
     assert!(s.tank.open_top);
 }
@@ -38,7 +45,10 @@ fn defaults_are_filled_in() {
 fn the_resolved_scene_reads_back_identically() {
     let s = parse(TEXT).unwrap();
     let again = parse(&to_ron(&s)).unwrap();
-    assert_eq!(serde_json::to_value(&s).unwrap(), serde_json::to_value(&again).unwrap());
+    assert_eq!(
+        serde_json::to_value(&s).unwrap(),
+        serde_json::to_value(&again).unwrap()
+    );
 }
 
 #[test]
@@ -57,7 +67,16 @@ fn overrides_reach_nested_fields_models_and_lists() {
     .to_vec();
     let s = apply_overrides(&s, &sets, &r).unwrap();
     assert_eq!(s.resolution.dx, 0.025);
-    assert_eq!(s.viscosity.as_ref().unwrap().0.get::<sph_core::forces::LaminarViscosity>().unwrap().nu, 0.002);
+    assert_eq!(
+        s.viscosity
+            .as_ref()
+            .unwrap()
+            .0
+            .get::<sph_core::forces::LaminarViscosity>()
+            .unwrap()
+            .nu,
+        0.002
+    );
     let Block::Box { max, .. } = &s.blocks[0];
     assert_eq!(max, &vec![0.25, 0.5]);
     assert_eq!(s.kernel, sph_core::kernel::KernelKind::CubicSpline);
@@ -69,10 +88,20 @@ fn overrides_reach_nested_fields_models_and_lists() {
 fn bad_overrides_say_what_is_valid() {
     let r = Registry::with_builtins();
     let s = parse(TEXT).unwrap();
-    let err = |set: &str| apply_overrides(&s, &[set.to_string()], &r).unwrap_err().to_string();
-    assert!(err("blocks.3.max=[1,1]").contains("index 3 is out of range"), "{}", err("blocks.3.max=[1,1]"));
+    let err = |set: &str| {
+        apply_overrides(&s, &[set.to_string()], &r)
+            .unwrap_err()
+            .to_string()
+    };
+    assert!(
+        err("blocks.3.max=[1,1]").contains("index 3 is out of range"),
+        "{}",
+        err("blocks.3.max=[1,1]")
+    );
     assert!(err("fluid.colour=1").contains("valid fields: density, sound_speed"));
-    assert!(err("integrator=Verlet").contains("known integrator models: Euler, Leapfrog, Symplectic"));
+    assert!(
+        err("integrator=Verlet").contains("known integrator models: Euler, Leapfrog, Symplectic")
+    );
     assert!(err("resolution.dx").contains("PATH=VALUE"));
 }
 
@@ -81,7 +110,9 @@ fn a_scene_builds_and_runs_from_code() {
     let mut s = parse(TEXT).unwrap();
     s.end_time = 0.002;
     let mut sim = build(&s, &BuildOptions::default()).unwrap();
-    let AnySimulation::Two(sim2) = &mut sim else { panic!("2D") };
+    let AnySimulation::Two(sim2) = &mut sim else {
+        panic!("2D")
+    };
     sim2.run_until(s.end_time, |_| {}).unwrap();
     assert_eq!(sim2.steps(), 20);
     assert_eq!(derive(&s).fluid_particles, 100);
@@ -89,6 +120,8 @@ fn a_scene_builds_and_runs_from_code() {
 
 #[test]
 fn models_from_code_must_match_their_slot() {
-    let result = std::panic::catch_unwind(|| sph_scene::slots::DensityModel::from(sph_core::integrate::Symplectic));
+    let result = std::panic::catch_unwind(|| {
+        sph_scene::slots::DensityModel::from(sph_core::integrate::Symplectic)
+    });
     assert!(result.is_err());
 }
