@@ -108,10 +108,7 @@ pub(crate) fn load(
     args: &SceneArgs,
     registry: &Registry,
 ) -> Result<sph_scene::Scene, sph_scene::SceneError> {
-    let scene = sph_scene::parse_file(&args.scene, registry)?;
-    let scene = sph_scene::apply_overrides(&scene, &args.set, registry)?;
-    sph_scene::validate(&scene)?;
-    Ok(scene)
+    sph_scene::load(&args.scene, registry, &args.set)
 }
 
 pub(crate) fn bad_input(e: impl std::fmt::Display) -> u8 {

@@ -91,7 +91,11 @@ fn a_bad_model_parameter_reports_its_location() {
     let text = SCENE.replace("Artificial(alpha: 0.02)", "Artificial(alpha: \"high\")");
     rejects(&text, &[], &["bad.ron:9:", "Expected float"]);
     let text = SCENE.replace("Artificial(alpha: 0.02)", "Artificial(alpha: 3.0)");
-    rejects(&text, &[], &["viscosity.alpha = 3", "0 <= alpha <= 1"]);
+    rejects(
+        &text,
+        &[],
+        &["bad.ron:9:27:", "viscosity.alpha = 3", "0 <= alpha <= 1"],
+    );
 }
 
 #[test]
@@ -104,27 +108,35 @@ fn values_out_of_range_name_field_value_and_range() {
     rejects(
         &SCENE.replace("h_factor: 1.414", "h_factor: 5.0"),
         &[],
-        &["resolution.h_factor = 5", "1 <= h_factor <= 3"],
+        &[
+            "bad.ron:3:28:",
+            "resolution.h_factor = 5",
+            "1 <= h_factor <= 3",
+        ],
     );
     rejects(
         &SCENE.replace("density: 1000.0", "density: 0.0"),
         &[],
-        &["fluid.density = 0", "> 0"],
+        &["bad.ron:4:13:", "fluid.density = 0", "> 0"],
     );
     rejects(
         &SCENE.replace("end_time: 0.02", "end_time: 0.0"),
         &[],
-        &["end_time = 0", "> 0"],
+        &["bad.ron:12:5:", "end_time = 0", "> 0"],
     );
     rejects(
         &SCENE.replace("max: [0.5, 0.3]", "max: [0.8, 0.3]"),
         &[],
-        &["blocks[0]", "inside the tank"],
+        &["bad.ron:7:14:", "blocks[0]", "inside the tank"],
     );
     rejects(
         &SCENE.replace("at: [0.25, 0.05]", "at: [0.25, -0.5]"),
         &[],
-        &["probes[1].at = [0.25, -0.5]", "inside the tank"],
+        &[
+            "bad.ron:14:",
+            "probes[1].at = [0.25, -0.5]",
+            "inside the tank",
+        ],
     );
     rejects(SCENE, &["--end=-1"], &["--end -1"]);
 }

@@ -28,8 +28,10 @@ pub enum SceneError {
         message: String,
     },
     /// A value outside its accepted range.
-    #[error("invalid scene: {field} = {value}: expected {expected}")]
+    #[error("{}invalid scene: {field} = {value}: expected {expected}", at.as_ref().map(|(p, l, c)| format!("{}:{l}:{c}: ", p.display())).unwrap_or_default())]
     Invalid {
+        /// Where the field is written in the scene file, when it is.
+        at: Option<(PathBuf, usize, usize)>,
         /// The field, as a path in the scene.
         field: String,
         /// The value given.
@@ -58,9 +60,47 @@ impl SceneError {
         expected: impl Into<String>,
     ) -> Self {
         SceneError::Invalid {
+            at: None,
             field: field.into(),
             value: value.to_string(),
             expected: expected.into(),
+        }
+    }
+}
+
+impl SceneError {
+    /// Adds the file position of the field of an [`SceneError::Invalid`] found in `text`,
+    /// unless one of `overrides` (`PATH=VALUE`) set that field.
+    pub fn located(self, path: &std::path::Path, text: &str, overrides: &[String]) -> Self {
+        match self {
+            SceneError::Invalid {
+                at: None,
+                field,
+                value,
+                expected,
+            } => {
+                let dotted = field.replace('[', ".").replace(']', "");
+                let overridden =
+                    overrides
+                        .iter()
+                        .filter_map(|o| o.split_once('='))
+                        .any(|(p, _)| {
+                            let p = p.trim();
+                            dotted.starts_with(p) || p.starts_with(dotted.as_str())
+                        });
+                let at = if overridden {
+                    None
+                } else {
+                    crate::locate::locate(text, &field).map(|(l, c)| (path.to_path_buf(), l, c))
+                };
+                SceneError::Invalid {
+                    at,
+                    field,
+                    value,
+                    expected,
+                }
+            }
+            other => other,
         }
     }
 }
@@ -69,6 +109,7 @@ impl From<(String, sph_core::model::ParamError)> for SceneError {
     fn from((prefix, e): (String, sph_core::model::ParamError)) -> Self {
         let e = e.within(&prefix);
         SceneError::Invalid {
+            at: None,
             field: e.field,
             value: e.value,
             expected: e.expected,

@@ -31,6 +31,7 @@
 
 pub mod build;
 pub mod error;
+pub mod locate;
 pub mod overrides;
 pub mod parse;
 pub mod schema;
@@ -40,7 +41,7 @@ pub mod validate;
 pub use build::{AnySimulation, BuildOptions, Derived, build, build_dim, derive};
 pub use error::SceneError;
 pub use overrides::apply_overrides;
-pub use parse::{parse_file, parse_str, ron_options, to_ron};
+pub use parse::{load, parse_file, parse_str, ron_options, to_ron};
 pub use schema::*;
 pub use slots::with_registry;
 pub use validate::validate;

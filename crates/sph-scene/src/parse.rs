@@ -35,6 +35,19 @@ pub fn parse_file(path: &Path, registry: &Registry) -> Result<Scene, SceneError>
     parse_str(&text, path, registry)
 }
 
+/// Reads a scene file, applies `overrides` (`PATH=VALUE`) and validates it: the one entry
+/// point of the command line. Errors carry the file, line and column where the file has them.
+pub fn load(path: &Path, registry: &Registry, overrides: &[String]) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let scene = parse_str(&text, path, registry)?;
+    let scene = crate::overrides::apply_overrides(&scene, overrides, registry)?;
+    crate::validate::validate(&scene).map_err(|e| e.located(path, &text, overrides))?;
+    Ok(scene)
+}
+
 /// The scene as RON text, readable by [`parse_str`].
 pub fn to_ron(scene: &Scene) -> String {
     let pretty = ron::ser::PrettyConfig::new()
