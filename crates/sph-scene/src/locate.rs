@@ -32,8 +32,8 @@ fn significant(text: &str) -> Vec<u8> {
                 }
                 i += 1;
             }
-            for k in i..(i + 2).min(b.len()) {
-                out[k] = b' ';
+            for c in out.iter_mut().take((i + 2).min(b.len())).skip(i) {
+                *c = b' ';
             }
             i += 2;
         } else if b[i] == b'"' {
