@@ -50,11 +50,11 @@ fn keys(v: &serde_json::Value, out: &mut BTreeSet<String>) {
             }
         }
         serde_json::Value::Array(items) => items.iter().for_each(|v| keys(v, out)),
-        serde_json::Value::String(s) => {
-            // Unit variants and models without parameters serialise as strings.
-            if s.chars().next().is_some_and(|c| c.is_ascii_uppercase()) {
-                out.insert(s.clone());
-            }
+        // Unit variants and models without parameters serialise as strings.
+        serde_json::Value::String(s)
+            if s.chars().next().is_some_and(|c| c.is_ascii_uppercase()) =>
+        {
+            out.insert(s.clone());
         }
         _ => {}
     }
