@@ -29,6 +29,61 @@
 //! assert!((sph_scene::with_sim!(&sim, s => s.time()) - 0.002).abs() < 1e-12);
 //! ```
 
+//!
+//! A scene can also be built as a value in code, stepped one step at a time, queried through
+//! the bevy `World`, and extended with a system of one's own in any set:
+//!
+//! ```
+//! use glam::DVec2;
+//! use bevy_ecs::prelude::*;
+//! use sph_core::prelude::*;
+//! use sph_scene::*;
+//!
+//! let scene = Scene {
+//!     dimension: 2,
+//!     resolution: Resolution { dx: 0.05, h_factor: 1.414 },
+//!     kernel: KernelKind::WendlandC2,
+//!     fluid: FluidMaterial { density: 1000.0, sound_speed: SoundSpeed::Fixed(20.0) },
+//!     gravity: Some(vec![0.0, -9.81]),
+//!     tank: TankSpec { min: vec![0.0, 0.0], max: vec![1.0, 1.0], open_top: true },
+//!     blocks: vec![Block::Box { min: vec![0.0, 0.0], max: vec![1.0, 0.5], velocity: None }],
+//!     density: ContinuityDensity::default().into(),
+//!     equation_of_state: Tait::default().into(),
+//!     viscosity: Some(ArtificialViscosity { alpha: 0.02, beta: 0.0 }.into()),
+//!     forces: vec![],
+//!     boundaries: vec![DynamicBoundary::default().into()],
+//!     integrator: Symplectic.into(),
+//!     time_step: TimeStepControl::Adaptive { safety: 0.2 },
+//!     end_time: 0.01,
+//!     output: OutputSettings::default(),
+//!     probes: vec![],
+//!     outputs: vec![],
+//! };
+//! let mut sim = build_dim::<DVec2>(&scene, &BuildOptions::default()).unwrap();
+//!
+//! /// Counts the steps after which some fluid particle is faster than 0.1 m/s.
+//! #[derive(Resource, Default)]
+//! struct FastSteps(u32);
+//! fn watch(parts: Res<Particles<DVec2>>, mut fast: ResMut<FastSteps>) {
+//!     if parts.vel[..parts.n_fluid].iter().any(|v| v.length() > 0.1) {
+//!         fast.0 += 1;
+//!     }
+//! }
+//! sim.world_mut().insert_resource(FastSteps::default());
+//! sim.add_systems(SphSet::Diagnostics, watch);
+//!
+//! sim.step().unwrap();
+//! sim.run_until(scene.end_time, |_| {}).unwrap();
+//! let world = sim.world_mut();
+//! let deepest = world
+//!     .query_filtered::<&Position<DVec2>, With<Fluid>>()
+//!     .iter(world)
+//!     .map(|x| x.0.y)
+//!     .fold(f64::INFINITY, f64::min);
+//! assert!(deepest > 0.0 && deepest < 0.05);
+//! assert!(world.resource::<FastSteps>().0 <= sim.steps() as u32);
+//! ```
+
 pub mod build;
 pub mod error;
 pub mod locate;
