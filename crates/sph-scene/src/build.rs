@@ -56,41 +56,18 @@ pub struct Derived {
     pub fluid_particles: usize,
 }
 
-fn block_lattice(block: &Block, dx: f64, dim: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
-    let Block::Box { min, max, velocity } = block;
-    let n: Vec<usize> = (0..dim)
-        .map(|a| ((max[a] - min[a]) / dx + 1e-9).floor() as usize)
-        .collect();
-    let vel = velocity.clone().unwrap_or_else(|| vec![0.0; dim]);
-    let total: usize = n.iter().product();
-    let mut out = Vec::with_capacity(total);
-    for k in 0..total {
-        let mut rest = k;
-        let mut x = vec![0.0; dim];
-        for a in 0..dim {
-            let i = rest % n[a];
-            rest /= n[a];
-            x[a] = min[a] + (i as f64 + 0.5) * dx;
-        }
-        out.push((x, vel.clone()));
-    }
-    out
-}
-
 /// Computes what the scene implies: `h`, `c0`, fluid depth, particle count.
-pub fn derive(scene: &Scene) -> Derived {
+pub fn derive(scene: &Scene) -> Result<Derived, SceneError> {
     let dim = scene.dimension as usize;
     let dx = scene.resolution.dx;
     let up = dim - 1;
     let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
     let mut count = 0usize;
-    for b in &scene.blocks {
-        let Block::Box { min, max, .. } = b;
+    for block in &scene.blocks {
+        let (min, max) = block.bounds(dim, scene.base())?;
         top = top.max(max[up]);
         bottom = bottom.min(min[up]);
-        count += (0..dim)
-            .map(|a| ((max[a] - min[a]) / dx + 1e-9).floor() as usize)
-            .product::<usize>();
+        count += block.seeds(dx, dim, scene.base())?.len();
     }
     let depth = if top > bottom { top - bottom } else { 0.0 };
     let g = scene
@@ -102,12 +79,12 @@ pub fn derive(scene: &Scene) -> Derived {
         SoundSpeed::Fixed(c) => c,
         SoundSpeed::SqrtGH(k) => k * (g * depth).sqrt(),
     };
-    Derived {
+    Ok(Derived {
         h: scene.resolution.h_factor * dx,
         sound_speed,
         depth,
         fluid_particles: count,
-    }
+    })
 }
 
 /// Validates and builds `scene`.
@@ -127,7 +104,7 @@ pub fn build_dim<V: Vector>(
 ) -> Result<Simulation<V>, SceneError> {
     let dim = V::DIM;
     let dx = scene.resolution.dx;
-    let derived = derive(scene);
+    let derived = derive(scene)?;
     if derived.sound_speed <= 0.0 || !derived.sound_speed.is_finite() {
         return Err(SceneError::invalid(
             "fluid.sound_speed",
@@ -177,15 +154,14 @@ pub fn build_dim<V: Vector>(
     if let Some(dir) = &opts.run_dir {
         b.insert_resource(RunDirectory(dir.clone()));
     }
+    let mut boxes = Vec::with_capacity(scene.blocks.len());
     for block in &scene.blocks {
-        b.add_fluid(
-            block_lattice(block, dx, dim)
-                .into_iter()
-                .map(|(x, v)| ParticleInit {
-                    pos: V::from_slice(&x),
-                    vel: V::from_slice(&v),
-                }),
-        );
+        let seeds = block.seeds(dx, dim, scene.base())?;
+        b.add_fluid(seeds.into_iter().map(|(x, v)| ParticleInit {
+            pos: V::from_slice(&x),
+            vel: V::from_slice(&v),
+        }));
+        boxes.push(block.bounds(dim, scene.base())?);
     }
     // Hydrostatic start when gravity points down the last axis: each particle is under the
     // highest block that covers it horizontally (within 4h, so walls beside a block count).
@@ -198,11 +174,6 @@ pub fn build_dim<V: Vector>(
         }
     });
     if down {
-        let boxes: Vec<(Vec<f64>, Vec<f64>)> = scene
-            .blocks
-            .iter()
-            .map(|Block::Box { min, max, .. }| (min.clone(), max.clone()))
-            .collect();
         let reach = 4.0 * derived.h;
         b.set_hydrostatic_surface(move |x: V| {
             boxes

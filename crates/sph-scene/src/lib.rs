@@ -58,6 +58,7 @@
 //!     output: OutputSettings::default(),
 //!     probes: vec![],
 //!     outputs: vec![],
+//!     base_dir: None,
 //! };
 //! let mut sim = build_dim::<DVec2>(&scene, &BuildOptions::default()).unwrap();
 //!
@@ -86,6 +87,7 @@
 
 pub mod build;
 pub mod error;
+pub mod geometry;
 pub mod locate;
 pub mod overrides;
 pub mod parse;

@@ -42,7 +42,8 @@ pub fn load(path: &Path, registry: &Registry, overrides: &[String]) -> Result<Sc
         path: path.to_path_buf(),
         source,
     })?;
-    let scene = parse_str(&text, path, registry)?;
+    let mut scene = parse_str(&text, path, registry)?;
+    scene.base_dir = path.parent().map(Path::to_path_buf);
     let scene = crate::overrides::apply_overrides(&scene, overrides, registry)?;
     crate::validate::validate(&scene).map_err(|e| e.located(path, &text, overrides))?;
     Ok(scene)

@@ -55,6 +55,19 @@ pub struct Scene {
     /// Output writers.
     #[serde(default)]
     pub outputs: Vec<OutputModel>,
+    /// Folder that relative file names in the scene are taken from (the scene file's
+    /// folder when read from a file; the working directory when `None`).
+    #[serde(skip)]
+    pub base_dir: Option<std::path::PathBuf>,
+}
+
+impl Scene {
+    /// The folder relative file names are taken from.
+    pub fn base(&self) -> &std::path::Path {
+        self.base_dir
+            .as_deref()
+            .unwrap_or(std::path::Path::new("."))
+    }
 }
 
 fn default_eos() -> EosModel {
@@ -119,12 +132,44 @@ fn default_true() -> bool {
 /// A region filled with fluid particles.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Block {
-    /// An axis-aligned box.
+    /// An axis-aligned box, filled on the lattice `min + (i + 1/2) dx`.
     Box {
         /// Lower corner (m).
         min: Vec<f64>,
         /// Upper corner (m).
         max: Vec<f64>,
+        /// Initial velocity (m/s); zero by default.
+        #[serde(default)]
+        velocity: Option<Vec<f64>>,
+    },
+    /// A circle (2D) or sphere (3D): the lattice points of its bounding box inside it.
+    Sphere {
+        /// Centre (m).
+        center: Vec<f64>,
+        /// Radius (m).
+        radius: f64,
+        /// Initial velocity (m/s); zero by default.
+        #[serde(default)]
+        velocity: Option<Vec<f64>>,
+    },
+    /// An upright cylinder (3D only; its axis is the last axis).
+    Cylinder {
+        /// Centre of the bottom face (m).
+        base: Vec<f64>,
+        /// Radius (m).
+        radius: f64,
+        /// Height (m).
+        height: f64,
+        /// Initial velocity (m/s); zero by default.
+        #[serde(default)]
+        velocity: Option<Vec<f64>>,
+    },
+    /// Particles at the positions listed in a CSV file: one particle per line, `x,y` or
+    /// `x,y,z` (a first line that is not numbers is a header); relative paths are taken from
+    /// the scene file's folder.
+    Particles {
+        /// The file.
+        file: String,
         /// Initial velocity (m/s); zero by default.
         #[serde(default)]
         velocity: Option<Vec<f64>>,

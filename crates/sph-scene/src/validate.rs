@@ -86,25 +86,52 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         }
     }
     for (i, block) in scene.blocks.iter().enumerate() {
-        let Block::Box { min, max, velocity } = block;
-        finite_vec(&format!("blocks[{i}].min"), min, dim)?;
-        finite_vec(&format!("blocks[{i}].max"), max, dim)?;
-        if let Some(v) = velocity {
-            finite_vec(&format!("blocks[{i}].velocity"), v, dim)?;
+        let at = |f: &str| format!("blocks[{i}].{f}");
+        if let Some(v) = block.velocity() {
+            finite_vec(&at("velocity"), v, dim)?;
         }
-        for a in 0..dim {
-            if max[a] <= min[a] {
-                return Err(SceneError::invalid(
-                    format!("blocks[{i}].max"),
-                    format!("{max:?}"),
-                    format!("greater than blocks[{i}].min = {min:?} in every coordinate"),
-                ));
+        match block {
+            Block::Box { min, max, .. } => {
+                finite_vec(&at("min"), min, dim)?;
+                finite_vec(&at("max"), max, dim)?;
+                if (0..dim).any(|a| max[a] <= min[a]) {
+                    return Err(SceneError::invalid(
+                        at("max"),
+                        format!("{max:?}"),
+                        format!("greater than blocks[{i}].min = {min:?} in every coordinate"),
+                    ));
+                }
             }
+            Block::Sphere { center, radius, .. } => {
+                finite_vec(&at("center"), center, dim)?;
+                positive(&at("radius"), *radius)?;
+            }
+            Block::Cylinder {
+                base,
+                radius,
+                height,
+                ..
+            } => {
+                if dim != 3 {
+                    return Err(SceneError::invalid(
+                        format!("blocks[{i}]"),
+                        "Cylinder",
+                        "a 3D scene (use Box in 2D)",
+                    ));
+                }
+                finite_vec(&at("base"), base, dim)?;
+                positive(&at("radius"), *radius)?;
+                positive(&at("height"), *height)?;
+            }
+            Block::Particles { .. } => {}
+        }
+        let (min, max) = block.bounds(dim, scene.base())?;
+        for a in 0..dim {
             let tol = 1e-9 * (scene.tank.max[a] - scene.tank.min[a]);
             if min[a] < scene.tank.min[a] - tol || max[a] > scene.tank.max[a] + tol {
                 return Err(SceneError::invalid(
                     format!("blocks[{i}]"),
-                    format!("min {min:?}, max {max:?}"),
+                    format!("extending from {min:?} to {max:?}"),
                     format!(
                         "a fluid block inside the tank, from {:?} to {:?}",
                         scene.tank.min, scene.tank.max

@@ -77,7 +77,9 @@ fn overrides_reach_nested_fields_models_and_lists() {
             .nu,
         0.002
     );
-    let Block::Box { max, .. } = &s.blocks[0];
+    let Block::Box { max, .. } = &s.blocks[0] else {
+        panic!("a box")
+    };
     assert_eq!(max, &vec![0.25, 0.5]);
     assert_eq!(s.kernel, sph_core::kernel::KernelKind::CubicSpline);
     assert_eq!(s.integrator.0.name(), "Symplectic");
@@ -115,7 +117,7 @@ fn a_scene_builds_and_runs_from_code() {
     };
     sim2.run_until(s.end_time, |_| {}).unwrap();
     assert_eq!(sim2.steps(), 20);
-    assert_eq!(derive(&s).fluid_particles, 100);
+    assert_eq!(derive(&s).unwrap().fluid_particles, 100);
 }
 
 #[test]
@@ -124,4 +126,77 @@ fn models_from_code_must_match_their_slot() {
         sph_scene::slots::DensityModel::from(sph_core::integrate::Symplectic)
     });
     assert!(result.is_err());
+}
+
+fn with_block(block: &str, dim3: bool) -> String {
+    let text = TEXT.replace(
+        "blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: [1.0, 0.0])]",
+        &format!("blocks: [{block}]"),
+    );
+    if dim3 {
+        text.replace("dimension: 2", "dimension: 3")
+            .replace("gravity: [0.0, -9.81]", "gravity: [0.0, 0.0, -9.81]")
+            .replace(
+                "tank: (min: [0.0, 0.0], max: [1.0, 1.0])",
+                "tank: (min: [0.0, 0.0, 0.0], max: [1.0, 1.0, 1.0])",
+            )
+    } else {
+        text
+    }
+}
+
+#[test]
+fn spheres_cylinders_and_particle_files_fill_with_particles() {
+    let circle = parse(&with_block(
+        "Sphere(center: [0.5, 0.5], radius: 0.25)",
+        false,
+    ))
+    .unwrap();
+    let n = derive(&circle).unwrap().fluid_particles as f64;
+    let expected = std::f64::consts::PI * 0.25 * 0.25 / (0.05 * 0.05);
+    assert!(
+        (n - expected).abs() / expected < 0.05,
+        "{n} particles in the circle, area says {expected}"
+    );
+
+    let cyl = parse(&with_block(
+        "Cylinder(base: [0.5, 0.5, 0.0], radius: 0.2, height: 0.5)",
+        true,
+    ))
+    .unwrap();
+    let n = derive(&cyl).unwrap().fluid_particles as f64;
+    let expected = std::f64::consts::PI * 0.04 * 0.5 / 0.05f64.powi(3);
+    assert!(
+        (n - expected).abs() / expected < 0.05,
+        "{n} particles in the cylinder, volume says {expected}"
+    );
+
+    let dir = std::env::temp_dir().join(format!("sph-scene-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("pts.csv"), "x,y\n0.1,0.1\n0.2,0.1\n0.3,0.15\n").unwrap();
+    let path = dir.join("s.ron");
+    std::fs::write(&path, with_block("Particles(file: \"pts.csv\")", false)).unwrap();
+    let registry = Registry::with_builtins();
+    let scene = load(&path, &registry, &[]).unwrap();
+    assert_eq!(derive(&scene).unwrap().fluid_particles, 3);
+    std::fs::write(dir.join("pts.csv"), "x,y\n0.1,0.1\n0.2,oops\n").unwrap();
+    let err = load(&path, &registry, &[]).unwrap_err().to_string();
+    assert!(
+        err.contains("pts.csv, line 3") && err.contains("\"0.2,oops\""),
+        "{err}"
+    );
+    std::fs::remove_file(dir.join("pts.csv")).unwrap();
+    let err = load(&path, &registry, &[]).unwrap_err().to_string();
+    assert!(err.contains("pts.csv") && err.contains("readable"), "{err}");
+    let cyl2d = parse(&with_block(
+        "Cylinder(base: [0.5, 0.0], radius: 0.2, height: 0.5)",
+        false,
+    ))
+    .unwrap();
+    assert!(
+        validate(&cyl2d)
+            .unwrap_err()
+            .to_string()
+            .contains("a 3D scene")
+    );
 }

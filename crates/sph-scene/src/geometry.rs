@@ -1,0 +1,171 @@
+//! Fluid blocks: their bounds and the particle positions that fill them.
+
+use crate::error::SceneError;
+use crate::schema::Block;
+use std::path::{Path, PathBuf};
+
+/// Largest particle file read (bytes).
+pub const MAX_PARTICLE_FILE_BYTES: u64 = 1 << 30;
+
+/// A point and its initial velocity.
+pub type Seed = (Vec<f64>, Vec<f64>);
+
+/// Whether a lattice point belongs to a block.
+type Inside = Box<dyn Fn(&[f64]) -> bool>;
+
+impl Block {
+    /// The block's initial velocity, if set.
+    pub fn velocity(&self) -> Option<&Vec<f64>> {
+        match self {
+            Block::Box { velocity, .. }
+            | Block::Sphere { velocity, .. }
+            | Block::Cylinder { velocity, .. }
+            | Block::Particles { velocity, .. } => velocity.as_ref(),
+        }
+    }
+
+    /// Bounding box (min, max) of the block's region; for a particle file, of its particles.
+    pub fn bounds(&self, dim: usize, base: &Path) -> Result<(Vec<f64>, Vec<f64>), SceneError> {
+        Ok(match self {
+            Block::Box { min, max, .. } => (min.clone(), max.clone()),
+            Block::Sphere { center, radius, .. } => (
+                center.iter().map(|c| c - radius).collect(),
+                center.iter().map(|c| c + radius).collect(),
+            ),
+            Block::Cylinder {
+                base: b,
+                radius,
+                height,
+                ..
+            } => {
+                let mut lo: Vec<f64> = b.iter().map(|c| c - radius).collect();
+                let mut hi: Vec<f64> = b.iter().map(|c| c + radius).collect();
+                lo[dim - 1] = b[dim - 1];
+                hi[dim - 1] = b[dim - 1] + height;
+                (lo, hi)
+            }
+            Block::Particles { file, .. } => {
+                let pts = read_particle_file(&resolve(base, file), dim)?;
+                let mut lo = vec![f64::INFINITY; dim];
+                let mut hi = vec![f64::NEG_INFINITY; dim];
+                for p in &pts {
+                    for a in 0..dim {
+                        lo[a] = lo[a].min(p[a]);
+                        hi[a] = hi[a].max(p[a]);
+                    }
+                }
+                (lo, hi)
+            }
+        })
+    }
+
+    /// The particles of the block on the lattice of spacing `dx` (or from its file).
+    pub fn seeds(&self, dx: f64, dim: usize, base: &Path) -> Result<Vec<Seed>, SceneError> {
+        let vel = self.velocity().cloned().unwrap_or_else(|| vec![0.0; dim]);
+        let inside: Inside = match self {
+            Block::Box { .. } => Box::new(|_| true),
+            Block::Sphere { center, radius, .. } => {
+                let (c, r2) = (center.clone(), radius * radius);
+                Box::new(move |x| {
+                    x.iter()
+                        .zip(&c)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>()
+                        < r2
+                })
+            }
+            Block::Cylinder {
+                base: b, radius, ..
+            } => {
+                let (c, r2) = (b.clone(), radius * radius);
+                Box::new(move |x| {
+                    x[..dim - 1]
+                        .iter()
+                        .zip(&c)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>()
+                        < r2
+                })
+            }
+            Block::Particles { file, .. } => {
+                let pts = read_particle_file(&resolve(base, file), dim)?;
+                return Ok(pts.into_iter().map(|p| (p, vel.clone())).collect());
+            }
+        };
+        let (min, max) = self.bounds(dim, base)?;
+        let n: Vec<usize> = (0..dim)
+            .map(|a| ((max[a] - min[a]) / dx + 1e-9).floor() as usize)
+            .collect();
+        let total: usize = n.iter().product();
+        let mut out = Vec::with_capacity(total);
+        for k in 0..total {
+            let mut rest = k;
+            let mut x = vec![0.0; dim];
+            for a in 0..dim {
+                let i = rest % n[a];
+                rest /= n[a];
+                x[a] = min[a] + (i as f64 + 0.5) * dx;
+            }
+            if inside(&x) {
+                out.push((x, vel.clone()));
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn resolve(base: &Path, file: &str) -> PathBuf {
+    let p = Path::new(file);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        base.join(p)
+    }
+}
+
+/// Reads `x,y(,z)` lines; a non-numeric first line is a header.
+pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, SceneError> {
+    let field = format!("particle file {}", path.display());
+    let meta = std::fs::metadata(path).map_err(|e| {
+        SceneError::invalid(&field, "unreadable", format!("a readable CSV file ({e})"))
+    })?;
+    if meta.len() > MAX_PARTICLE_FILE_BYTES {
+        return Err(SceneError::invalid(
+            &field,
+            format!("{} bytes", meta.len()),
+            format!("at most {MAX_PARTICLE_FILE_BYTES} bytes"),
+        ));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        SceneError::invalid(&field, "unreadable", format!("a UTF-8 CSV file ({e})"))
+    })?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Result<Vec<f64>, _> = line.split(',').map(|c| c.trim().parse::<f64>()).collect();
+        match cells {
+            Ok(v) if v.len() >= dim && v[..dim].iter().all(|x| x.is_finite()) => {
+                out.push(v[..dim].to_vec())
+            }
+            Err(_) if out.is_empty() && i == 0 => continue,
+            _ => {
+                return Err(SceneError::invalid(
+                    format!("{field}, line {}", i + 1),
+                    format!("{line:?}"),
+                    format!("{dim} finite numbers separated by commas"),
+                ));
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(SceneError::invalid(
+            &field,
+            "no particles",
+            "at least one line of coordinates",
+        ));
+    }
+    Ok(out)
+}
