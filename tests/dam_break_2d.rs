@@ -14,7 +14,8 @@ const G: f64 = 9.81;
     ignore = "validation run: about 5 minutes in release mode, far longer in debug"
 )]
 fn surge_front_matches_experiment_and_peer_codes() {
-    let t_end = 2.5 / (2.0 * G / L).sqrt();
+    // A little past T = 2.5 so that the front is sampled on both sides of it.
+    let t_end = 2.55 / (2.0 * G / L).sqrt();
     let scene = scene(
         "dam_break_2d.ron",
         &["resolution.dx=0.01", &format!("end_time={t_end}")],
