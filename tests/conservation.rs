@@ -14,6 +14,7 @@ fn config(gravity: DVec2, dt: f64) -> SimConfig<DVec2> {
         time_step: TimeStepControl::Fixed { dt },
         domain: None,
         tank: None,
+        walls: vec![],
         output_interval: 0.1,
     }
 }

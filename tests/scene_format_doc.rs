@@ -18,6 +18,11 @@ const SCENES: [&str; 2] = [
             Sphere(center: [0.7, 0.7], radius: 0.1),
             Particles(file: "points.csv"),
         ],
+        walls: [
+            Box(min: [0.8, 0.0], max: [0.9, 0.2]),
+            Plane(point: [0.0, 0.0], normal: [0.0, 1.0]),
+            Particles(file: "walls.csv"),
+        ],
         density: Continuity(diffusion: Fourtakas(delta: 0.1)),
         equation_of_state: Tait(gamma: 7.0),
         viscosity: Artificial(alpha: 0.02, beta: 0.0),

@@ -45,6 +45,28 @@ pub struct Tank<V: Vector> {
     pub open_top: bool,
 }
 
+/// A solid that boundary models turn into wall particles, besides the tank.
+#[derive(Clone, Debug, PartialEq)]
+pub enum WallShape<V: Vector> {
+    /// An obstacle box: wall particles fill its outer `layers` lattice layers.
+    Box {
+        /// Lower corner.
+        min: V,
+        /// Upper corner.
+        max: V,
+    },
+    /// The half-space behind the plane through `point` whose unit `normal` points into the
+    /// fluid, `layers` thick, within the tank and its walls.
+    HalfSpace {
+        /// A point of the plane.
+        point: V,
+        /// Unit normal, towards the fluid.
+        normal: V,
+    },
+    /// Wall particles at these positions.
+    Points(Vec<V>),
+}
+
 /// Everything fixed before models are built.
 #[derive(Clone, Debug)]
 pub struct SimConfig<V: Vector> {
@@ -66,6 +88,8 @@ pub struct SimConfig<V: Vector> {
     pub domain: Option<(V, V)>,
     /// Tank the walls are built from, if any.
     pub tank: Option<Tank<V>>,
+    /// Further solids walls are built from.
+    pub walls: Vec<WallShape<V>>,
     /// Default interval of probes and outputs (s).
     pub output_interval: f64,
 }

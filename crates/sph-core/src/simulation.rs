@@ -32,7 +32,7 @@ pub struct SimClock {
 /// let config = SimConfig {
 ///     dx: 0.1, h: 0.13, kernel: KernelKind::WendlandC2, rest_density: 1000.0,
 ///     sound_speed: 20.0, gravity: DVec2::new(0.0, -9.81),
-///     time_step: TimeStepControl::Fixed { dt: 1e-3 }, domain: None, tank: None,
+///     time_step: TimeStepControl::Fixed { dt: 1e-3 }, domain: None, tank: None, walls: vec![],
 ///     output_interval: 0.1,
 /// };
 /// let mut b = SimBuilder::<DVec2>::new(config);

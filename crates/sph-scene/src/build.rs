@@ -6,7 +6,7 @@ use crate::error::SceneError;
 use crate::schema::*;
 use crate::validate::validate;
 use glam::{DVec2, DVec3};
-use sph_core::builder::RunDirectory;
+use sph_core::builder::{RunDirectory, WallShape};
 use sph_core::prelude::*;
 use std::path::PathBuf;
 
@@ -87,6 +87,34 @@ pub fn derive(scene: &Scene) -> Result<Derived, SceneError> {
     })
 }
 
+fn wall_shapes<V: Vector>(scene: &Scene) -> Result<Vec<WallShape<V>>, SceneError> {
+    let dim = scene.dimension as usize;
+    scene
+        .walls
+        .iter()
+        .map(|w| {
+            Ok(match w {
+                WallSolid::Box { min, max } => WallShape::Box {
+                    min: V::from_slice(min),
+                    max: V::from_slice(max),
+                },
+                WallSolid::Plane { point, normal } => {
+                    let n = V::from_slice(normal);
+                    WallShape::HalfSpace {
+                        point: V::from_slice(point),
+                        normal: n * (1.0 / n.length()),
+                    }
+                }
+                WallSolid::Particles { file } => {
+                    let path = scene.base().join(file);
+                    let pts = crate::geometry::read_particle_file(&path, dim)?;
+                    WallShape::Points(pts.iter().map(|p| V::from_slice(p)).collect())
+                }
+            })
+        })
+        .collect()
+}
+
 /// Validates and builds `scene`.
 pub fn build(scene: &Scene, opts: &BuildOptions) -> Result<AnySimulation, SceneError> {
     validate(scene)?;
@@ -148,6 +176,7 @@ pub fn build_dim<V: Vector>(
         time_step: scene.time_step,
         domain: Some((tank.min - pad, top)),
         tank: Some(tank),
+        walls: wall_shapes::<V>(scene)?,
         output_interval: scene.output.interval,
     };
     let mut b = SimBuilder::<V>::new(config);

@@ -47,6 +47,7 @@
 //!     gravity: Some(vec![0.0, -9.81]),
 //!     tank: TankSpec { min: vec![0.0, 0.0], max: vec![1.0, 1.0], open_top: true },
 //!     blocks: vec![Block::Box { min: vec![0.0, 0.0], max: vec![1.0, 0.5], velocity: None }],
+//!     walls: vec![],
 //!     density: ContinuityDensity::default().into(),
 //!     equation_of_state: Tait::default().into(),
 //!     viscosity: Some(ArtificialViscosity { alpha: 0.02, beta: 0.0 }.into()),

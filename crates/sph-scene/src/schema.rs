@@ -25,6 +25,9 @@ pub struct Scene {
     pub tank: TankSpec,
     /// Fluid blocks filled with particles on a lattice of spacing `dx`.
     pub blocks: Vec<Block>,
+    /// Solids besides the tank that the boundary models build walls from.
+    #[serde(default)]
+    pub walls: Vec<WallSolid>,
     /// Density model.
     pub density: DensityModel,
     /// Equation of state.
@@ -173,6 +176,30 @@ pub enum Block {
         /// Initial velocity (m/s); zero by default.
         #[serde(default)]
         velocity: Option<Vec<f64>>,
+    },
+}
+
+/// A solid the walls are built from (besides the tank).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum WallSolid {
+    /// An obstacle box.
+    Box {
+        /// Lower corner (m).
+        min: Vec<f64>,
+        /// Upper corner (m).
+        max: Vec<f64>,
+    },
+    /// The half-space behind a plane (a floor, a slope), within the tank.
+    Plane {
+        /// A point of the plane (m).
+        point: Vec<f64>,
+        /// Normal pointing into the fluid (normalised when read).
+        normal: Vec<f64>,
+    },
+    /// Wall particles at the positions of a CSV file (as for fluid `Particles` blocks).
+    Particles {
+        /// The file, relative to the scene file.
+        file: String,
     },
 }
 

@@ -140,6 +140,73 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             }
         }
     }
+    let fluid: Vec<(Vec<f64>, Vec<f64>)> = scene
+        .blocks
+        .iter()
+        .map(|b| b.bounds(dim, scene.base()))
+        .collect::<Result<_, _>>()?;
+    for (j, wall) in scene.walls.iter().enumerate() {
+        let at = |f: &str| format!("walls[{j}].{f}");
+        match wall {
+            WallSolid::Box { min, max } => {
+                finite_vec(&at("min"), min, dim)?;
+                finite_vec(&at("max"), max, dim)?;
+                if (0..dim).any(|a| max[a] <= min[a]) {
+                    return Err(SceneError::invalid(
+                        at("max"),
+                        format!("{max:?}"),
+                        format!("greater than walls[{j}].min = {min:?} in every coordinate"),
+                    ));
+                }
+                for (i, (lo, hi)) in fluid.iter().enumerate() {
+                    let tol = 1e-9 * scene.resolution.dx;
+                    if (0..dim).all(|a| lo[a] < max[a] - tol && hi[a] > min[a] + tol) {
+                        return Err(SceneError::invalid(
+                            format!("walls[{j}]"),
+                            format!("Box from {min:?} to {max:?}"),
+                            format!(
+                                "a wall that does not overlap the fluid of blocks[{i}] (from {lo:?} to {hi:?})"
+                            ),
+                        ));
+                    }
+                }
+            }
+            WallSolid::Plane { point, normal } => {
+                finite_vec(&at("point"), point, dim)?;
+                finite_vec(&at("normal"), normal, dim)?;
+                let len = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if len == 0.0 {
+                    return Err(SceneError::invalid(
+                        at("normal"),
+                        format!("{normal:?}"),
+                        "a nonzero normal",
+                    ));
+                }
+                for (i, (lo, hi)) in fluid.iter().enumerate() {
+                    // The block's corner deepest behind the plane.
+                    let depth: f64 = (0..dim)
+                        .map(|a| {
+                            let x = if normal[a] > 0.0 { lo[a] } else { hi[a] };
+                            (x - point[a]) * normal[a] / len
+                        })
+                        .sum();
+                    if depth < -1e-9 * scene.resolution.dx {
+                        return Err(SceneError::invalid(
+                            format!("walls[{j}]"),
+                            format!("Plane through {point:?} with normal {normal:?}"),
+                            format!(
+                                "a wall with the fluid of blocks[{i}] on its normal side (a corner is {:.3} m behind it)",
+                                -depth
+                            ),
+                        ));
+                    }
+                }
+            }
+            WallSolid::Particles { file } => {
+                crate::geometry::read_particle_file(&scene.base().join(file), dim)?;
+            }
+        }
+    }
     positive("end_time", scene.end_time)?;
     positive("output.interval", scene.output.interval)?;
     match scene.time_step {

@@ -4,7 +4,7 @@
 //! As in DualSPHysics, a wall particle's density never falls below `rho0`, so walls do not
 //! attract fluid.
 
-use crate::builder::{FluidProperties, ParticleInit, SimBuilder, Tank};
+use crate::builder::{FluidProperties, ParticleInit, SimBuilder, Tank, WallShape};
 use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::particles::Particles;
 use crate::schedule::SphSet;
@@ -41,10 +41,32 @@ impl Model for DynamicBoundary {
         ParamError::check_range("layers", self.layers as f64, 1.0, 10.0)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        if let Some(tank) = b.tank() {
-            let walls = tank_walls(&tank, b.config().dx, self.layers as usize);
-            b.add_walls(walls);
+        let (dx, layers) = (b.config().dx, self.layers as usize);
+        let tank = b.tank();
+        let mut walls = Vec::new();
+        if let Some(tank) = &tank {
+            walls.extend(tank_walls(tank, dx, layers));
         }
+        for shape in b.config().walls.clone() {
+            walls.extend(
+                shape_walls(&shape, tank.as_ref(), dx, layers).ok_or_else(|| {
+                    BuildError::Unsupported {
+                        model: "DynamicParticles".into(),
+                        reason: "a half-space wall needs a tank to bound it".into(),
+                    }
+                })?,
+            );
+        }
+        // Solids that meet share lattice points: keep one particle per point.
+        let origin = tank.map_or(V::ZERO, |t| t.min);
+        let mut seen = std::collections::HashSet::new();
+        walls.retain(|p| {
+            let key: Vec<i64> = (0..V::DIM)
+                .map(|a| ((p.pos.get(a) - origin.get(a)) / dx - 0.5).round() as i64)
+                .collect();
+            seen.insert(key)
+        });
+        b.add_walls(walls);
         b.add_systems(SphSet::Constraints, wall_density_floor::<V>);
         Ok(())
     }
@@ -92,6 +114,87 @@ pub fn tank_walls<V: Vector>(tank: &Tank<V>, dx: f64, layers: usize) -> Vec<Part
     }
 }
 
+/// Lattice points `origin + (i + 1/2) dx` inside the box `lo..hi`.
+fn lattice_in<V: Vector>(
+    origin: V,
+    lo: V,
+    hi: V,
+    dx: f64,
+    mut keep: impl FnMut(V) -> bool,
+) -> Vec<ParticleInit<V>> {
+    let d = V::DIM;
+    let mut first = [0i64; 3];
+    let mut last = [0i64; 3];
+    for a in 0..d {
+        first[a] = ((lo.get(a) - origin.get(a)) / dx - 0.5).ceil() as i64;
+        last[a] = ((hi.get(a) - origin.get(a)) / dx - 0.5).floor() as i64;
+        if last[a] < first[a] {
+            return Vec::new();
+        }
+    }
+    let mut out = Vec::new();
+    let mut idx = first;
+    loop {
+        let mut x = V::ZERO;
+        for (a, i) in idx.iter().enumerate().take(d) {
+            x.set(a, origin.get(a) + (*i as f64 + 0.5) * dx);
+        }
+        if keep(x) {
+            out.push(ParticleInit {
+                pos: x,
+                vel: V::ZERO,
+            });
+        }
+        let mut a = 0;
+        loop {
+            idx[a] += 1;
+            if idx[a] <= last[a] {
+                break;
+            }
+            idx[a] = first[a];
+            a += 1;
+            if a == d {
+                return out;
+            }
+        }
+    }
+}
+
+/// Wall particles of a [`WallShape`], on the tank's lattice when there is a tank; `None`
+/// for a half-space without a tank to bound it.
+pub fn shape_walls<V: Vector>(
+    shape: &WallShape<V>,
+    tank: Option<&Tank<V>>,
+    dx: f64,
+    layers: usize,
+) -> Option<Vec<ParticleInit<V>>> {
+    let origin = tank.map_or(V::ZERO, |t| t.min);
+    let thick = layers as f64 * dx;
+    Some(match shape {
+        WallShape::Box { min, max } => lattice_in(origin, *min, *max, dx, |x| {
+            (0..V::DIM).any(|a| x.get(a) - min.get(a) < thick || max.get(a) - x.get(a) < thick)
+        }),
+        WallShape::HalfSpace { point, normal } => {
+            let tank = tank?;
+            let mut pad = V::ZERO;
+            for a in 0..V::DIM {
+                pad.set(a, thick);
+            }
+            lattice_in(origin, tank.min - pad, tank.max + pad, dx, |x| {
+                let depth = (x - *point).dot(*normal);
+                (-thick..0.0).contains(&depth)
+            })
+        }
+        WallShape::Points(points) => points
+            .iter()
+            .map(|p| ParticleInit {
+                pos: *p,
+                vel: V::ZERO,
+            })
+            .collect(),
+    })
+}
+
 /// Keeps wall densities at or above `rho0`.
 pub fn wall_density_floor<V: Vector>(mut parts: ResMut<Particles<V>>, props: Res<FluidProperties>) {
     let nf = parts.n_fluid;
@@ -105,6 +208,38 @@ pub fn wall_density_floor<V: Vector>(mut parts: ResMut<Particles<V>>, props: Res
 mod tests {
     use super::*;
     use glam::DVec2;
+
+    #[test]
+    fn obstacles_and_half_spaces_become_wall_layers() {
+        let tank = Tank {
+            min: DVec2::ZERO,
+            max: DVec2::new(1.0, 1.0),
+            open_top: true,
+        };
+        let b = WallShape::Box {
+            min: DVec2::new(0.4, 0.0),
+            max: DVec2::new(0.6, 0.3),
+        };
+        // A 2 x 3 block of lattice cells, all within two layers of its surface.
+        assert_eq!(shape_walls(&b, Some(&tank), 0.1, 2).unwrap().len(), 6);
+        let big = WallShape::Box {
+            min: DVec2::ZERO,
+            max: DVec2::new(1.0, 1.0),
+        };
+        // 10 x 10 cells less the 6 x 6 interior farther than two layers from the surface.
+        assert_eq!(
+            shape_walls(&big, Some(&tank), 0.1, 2).unwrap().len(),
+            100 - 36
+        );
+        let slope = WallShape::HalfSpace {
+            point: DVec2::new(0.0, 0.5),
+            normal: DVec2::new(0.0, 1.0),
+        };
+        let walls = shape_walls(&slope, Some(&tank), 0.1, 2).unwrap();
+        assert!(walls.iter().all(|p| p.pos.y > 0.29 && p.pos.y < 0.5));
+        assert_eq!(walls.len(), 14 * 2);
+        assert!(shape_walls(&slope, None, 0.1, 2).is_none());
+    }
 
     #[test]
     fn tank_walls_surround_the_interior_with_the_given_layers() {
