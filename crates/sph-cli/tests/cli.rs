@@ -138,6 +138,18 @@ fn values_out_of_range_name_field_value_and_range() {
             "inside the tank",
         ],
     );
+    rejects(
+        &SCENE.replace(
+            "max: [0.5, 0.3])],",
+            "max: [0.5, 0.3])],\n    walls: [Box(min: [0.2, 0.0], max: [0.3, 0.1])],",
+        ),
+        &[],
+        &[
+            "bad.ron:8:13:",
+            "walls[0]",
+            "does not overlap the fluid of blocks[0]",
+        ],
+    );
     rejects(SCENE, &["--end=-1"], &["--end -1"]);
 }
 
