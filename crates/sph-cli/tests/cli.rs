@@ -366,3 +366,36 @@ fn inspect_shows_only_what_the_scene_needs() {
         Some(0)
     );
 }
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), "tank.ron", SCENE);
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("out{threads}"));
+        let o = sph(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            threads,
+            "--set",
+            "resolution.dx=0.02",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        out
+    };
+    let (one, two) = (run("1"), run("2"));
+    for file in [
+        "frames/frame_000002.vtu",
+        "probes/front.csv",
+        "probes/p_bottom.csv",
+        "probes/kinetic_energy.csv",
+    ] {
+        let a = std::fs::read(one.join(file)).unwrap();
+        let b = std::fs::read(two.join(file)).unwrap();
+        assert!(a == b, "{file} differs between 1 and 2 threads");
+    }
+}
