@@ -27,6 +27,20 @@ fn positive(field: &str, x: f64) -> Result<(), SceneError> {
     Ok(())
 }
 
+/// `prefix.min` and `prefix.max`: finite points with `max > min` in every coordinate.
+fn ordered_box(prefix: &str, min: &[f64], max: &[f64], dim: usize) -> Result<(), SceneError> {
+    finite_vec(&format!("{prefix}.min"), min, dim)?;
+    finite_vec(&format!("{prefix}.max"), max, dim)?;
+    if (0..dim).any(|a| max[a] <= min[a]) {
+        return Err(SceneError::invalid(
+            format!("{prefix}.max"),
+            format!("{max:?}"),
+            format!("greater than {prefix}.min = {min:?} in every coordinate"),
+        ));
+    }
+    Ok(())
+}
+
 fn model(prefix: String, entry: &ModelEntry) -> Result<(), SceneError> {
     entry.validate().map_err(|e| SceneError::from((prefix, e)))
 }
@@ -71,37 +85,14 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     if let Some(g) = &scene.gravity {
         finite_vec("gravity", g, dim)?;
     }
-    finite_vec("tank.min", &scene.tank.min, dim)?;
-    finite_vec("tank.max", &scene.tank.max, dim)?;
-    for a in 0..dim {
-        if scene.tank.max[a] <= scene.tank.min[a] {
-            return Err(SceneError::invalid(
-                "tank.max",
-                format!("{:?}", scene.tank.max),
-                format!(
-                    "greater than tank.min = {:?} in every coordinate",
-                    scene.tank.min
-                ),
-            ));
-        }
-    }
+    ordered_box("tank", &scene.tank.min, &scene.tank.max, dim)?;
     for (i, block) in scene.blocks.iter().enumerate() {
         let at = |f: &str| format!("blocks[{i}].{f}");
         if let Some(v) = block.velocity() {
             finite_vec(&at("velocity"), v, dim)?;
         }
         match block {
-            Block::Box { min, max, .. } => {
-                finite_vec(&at("min"), min, dim)?;
-                finite_vec(&at("max"), max, dim)?;
-                if (0..dim).any(|a| max[a] <= min[a]) {
-                    return Err(SceneError::invalid(
-                        at("max"),
-                        format!("{max:?}"),
-                        format!("greater than blocks[{i}].min = {min:?} in every coordinate"),
-                    ));
-                }
-            }
+            Block::Box { min, max, .. } => ordered_box(&format!("blocks[{i}]"), min, max, dim)?,
             Block::Sphere { center, radius, .. } => {
                 finite_vec(&at("center"), center, dim)?;
                 positive(&at("radius"), *radius)?;
@@ -149,15 +140,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         let at = |f: &str| format!("walls[{j}].{f}");
         match wall {
             WallSolid::Box { min, max } => {
-                finite_vec(&at("min"), min, dim)?;
-                finite_vec(&at("max"), max, dim)?;
-                if (0..dim).any(|a| max[a] <= min[a]) {
-                    return Err(SceneError::invalid(
-                        at("max"),
-                        format!("{max:?}"),
-                        format!("greater than walls[{j}].min = {min:?} in every coordinate"),
-                    ));
-                }
+                ordered_box(&format!("walls[{j}]"), min, max, dim)?;
                 for (i, (lo, hi)) in fluid.iter().enumerate() {
                     let tol = 1e-9 * scene.resolution.dx;
                     if (0..dim).all(|a| lo[a] < max[a] - tol && hi[a] > min[a] + tol) {

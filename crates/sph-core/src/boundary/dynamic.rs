@@ -76,42 +76,21 @@ impl Model for DynamicBoundary {
 /// and within `layers` spacings of it (above the top only when the tank is closed).
 pub fn tank_walls<V: Vector>(tank: &Tank<V>, dx: f64, layers: usize) -> Vec<ParticleInit<V>> {
     let d = V::DIM;
-    let pad = layers as f64 * dx;
-    let mut lo = [0i64; 3];
-    let mut hi = [0i64; 3];
-    for a in 0..d {
-        lo[a] = -(layers as i64);
-        hi[a] = ((tank.max.get(a) - tank.min.get(a) + pad) / dx - 0.5).floor() as i64;
-    }
-    let mut out = Vec::new();
-    let mut idx = lo;
-    loop {
-        let mut x = V::ZERO;
-        for (a, i) in idx.iter().enumerate().take(d) {
-            x.set(a, tank.min.get(a) + (*i as f64 + 0.5) * dx);
-        }
+    let (lo, hi) = padded(tank, layers as f64 * dx);
+    lattice_in(tank.min, lo, hi, dx, |x| {
         let inside = (0..d).all(|a| x.get(a) > tank.min.get(a) && x.get(a) < tank.max.get(a));
         let above = x.get(d - 1) > tank.max.get(d - 1);
-        if !(inside || (tank.open_top && above)) {
-            out.push(ParticleInit {
-                pos: x,
-                vel: V::ZERO,
-            });
-        }
-        // Next lattice index (x fastest).
-        let mut a = 0;
-        loop {
-            idx[a] += 1;
-            if idx[a] <= hi[a] {
-                break;
-            }
-            idx[a] = lo[a];
-            a += 1;
-            if a == d {
-                return out;
-            }
-        }
+        !(inside || (tank.open_top && above))
+    })
+}
+
+/// The tank's box grown by `thick` on every side.
+fn padded<V: Vector>(tank: &Tank<V>, thick: f64) -> (V, V) {
+    let mut pad = V::ZERO;
+    for a in 0..V::DIM {
+        pad.set(a, thick);
     }
+    (tank.min - pad, tank.max + pad)
 }
 
 /// Lattice points `origin + (i + 1/2) dx` inside the box `lo..hi`.
@@ -175,12 +154,8 @@ pub fn shape_walls<V: Vector>(
             (0..V::DIM).any(|a| x.get(a) - min.get(a) < thick || max.get(a) - x.get(a) < thick)
         }),
         WallShape::HalfSpace { point, normal } => {
-            let tank = tank?;
-            let mut pad = V::ZERO;
-            for a in 0..V::DIM {
-                pad.set(a, thick);
-            }
-            lattice_in(origin, tank.min - pad, tank.max + pad, dx, |x| {
+            let (lo, hi) = padded(tank?, thick);
+            lattice_in(origin, lo, hi, dx, |x| {
                 let depth = (x - *point).dot(*normal);
                 (-thick..0.0).contains(&depth)
             })
