@@ -292,11 +292,6 @@ impl<V: Vector> SimBuilder<V> {
         self.wall_component(DensityRate(0.0))
     }
 
-    /// Whether a model asked for [`DensityRate`].
-    pub fn has_density_rate(&self) -> bool {
-        self.world.resource::<Particles<V>>().density_rate
-    }
-
     /// Number of force evaluations per step the integrator needs.
     pub fn set_stages(&mut self, stages: usize) -> &mut Self {
         self.stages = stages.max(1);
@@ -318,11 +313,6 @@ impl<V: Vector> SimBuilder<V> {
     pub fn add_walls(&mut self, particles: impl IntoIterator<Item = ParticleInit<V>>) -> &mut Self {
         self.walls.extend(particles);
         self
-    }
-
-    /// Number of fluid particles added so far.
-    pub fn fluid_count(&self) -> usize {
-        self.fluid.len()
     }
 
     /// The equation of state, inverted: density for a pressure. Used for the hydrostatic

@@ -54,12 +54,3 @@ pub struct Fluid;
 /// by its boundary model, not by the forces.
 #[derive(Component, Clone, Copy, Debug, Default)]
 pub struct Wall;
-
-/// Whether a particle is fluid or wall (for outputs).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ParticleKind {
-    /// A fluid particle.
-    Fluid = 0,
-    /// A wall particle.
-    Wall = 1,
-}

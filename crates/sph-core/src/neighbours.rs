@@ -55,11 +55,6 @@ impl<V: Vector> NeighbourGrid<V> {
         }
     }
 
-    /// The interaction radius the grid was made for.
-    pub fn radius(&self) -> f64 {
-        self.radius
-    }
-
     /// Particles outside the nominal domain at the last build.
     pub fn outside(&self) -> usize {
         self.outside
@@ -246,11 +241,6 @@ impl NeighbourList {
             let b = b as usize;
             f(b, xa - pos[b], fab);
         }
-    }
-
-    /// Total number of (ordered) pairs.
-    pub fn pairs(&self) -> usize {
-        self.blocks.iter().map(|b| b.nb.len()).sum()
     }
 
     /// Rebuilds the list for `pos` from `grid` (which must be built on `pos`).
