@@ -200,6 +200,19 @@ fn a_run_writes_frames_probes_and_a_summary() {
         "resolution.dx=0.025",
     ]);
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
+    // Not a terminal: plain progress lines, then the closing line.
+    let err = stderr(&o);
+    assert!(err.contains("t = 0.0200 s of 0.02 s (100 %)"), "{err}");
+    assert!(err.contains("completed: 240 fluid"), "{err}");
+    let quiet_out = dir.path().join("quiet");
+    let quiet = sph(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        quiet_out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(quiet.stderr.is_empty() && quiet.stdout.is_empty());
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "completed");
