@@ -333,11 +333,6 @@ impl<V: Vector> SimBuilder<V> {
         self
     }
 
-    /// Components per particle so far.
-    pub fn components(&self) -> &[ComponentRecord] {
-        &self.components
-    }
-
     /// Spawns the particles and returns the simulation.
     pub fn finish(mut self) -> Simulation<V> {
         let rho0 = self.config.rest_density;
