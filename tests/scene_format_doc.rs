@@ -14,8 +14,8 @@ const SCENES: [&str; 2] = [
         gravity: [0.0, -9.81],
         tank: (min: [0.0, 0.0], max: [1.0, 1.0], open_top: false),
         blocks: [
-            Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: [0.0, 0.0]),
-            Sphere(center: [0.7, 0.7], radius: 0.1),
+            Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: Uniform([0.0, 0.0])),
+            Sphere(center: [0.7, 0.7], radius: 0.1, velocity: TaylorGreen(u0: 1.0, length: 1.0)),
             Particles(file: "points.csv"),
         ],
         walls: [

@@ -1,7 +1,7 @@
 //! Fluid blocks: their bounds and the particle positions that fill them.
 
 use crate::error::SceneError;
-use crate::schema::Block;
+use crate::schema::{Block, InitialVelocity};
 use std::path::{Path, PathBuf};
 
 /// Largest particle file read (bytes).
@@ -15,7 +15,7 @@ type Inside = Box<dyn Fn(&[f64]) -> bool>;
 
 impl Block {
     /// The block's initial velocity, if set.
-    pub fn velocity(&self) -> Option<&Vec<f64>> {
+    pub fn velocity(&self) -> Option<&InitialVelocity> {
         match self {
             Block::Box { velocity, .. }
             | Block::Sphere { velocity, .. }
@@ -61,7 +61,10 @@ impl Block {
 
     /// The particles of the block on the lattice of spacing `dx` (or from its file).
     pub fn seeds(&self, dx: f64, dim: usize, base: &Path) -> Result<Vec<Seed>, SceneError> {
-        let vel = self.velocity().cloned().unwrap_or_else(|| vec![0.0; dim]);
+        let vel = |x: &[f64]| match self.velocity() {
+            Some(v) => v.at(x, dim),
+            None => vec![0.0; dim],
+        };
         let inside: Inside = match self {
             Block::Box { .. } => Box::new(|_| true),
             Block::Sphere { center, radius, .. } => {
@@ -89,7 +92,13 @@ impl Block {
             }
             Block::Particles { file, .. } => {
                 let pts = read_particle_file(&resolve(base, file), dim)?;
-                return Ok(pts.into_iter().map(|p| (p, vel.clone())).collect());
+                return Ok(pts
+                    .into_iter()
+                    .map(|p| {
+                        let v = vel(&p);
+                        (p, v)
+                    })
+                    .collect());
             }
         };
         let (min, max) = self.bounds(dim, base)?;
@@ -107,7 +116,8 @@ impl Block {
                 x[a] = min[a] + (i as f64 + 0.5) * dx;
             }
             if inside(&x) {
-                out.push((x, vel.clone()));
+                let v = vel(&x);
+                out.push((x, v));
             }
         }
         Ok(out)

@@ -141,9 +141,9 @@ pub enum Block {
         min: Vec<f64>,
         /// Upper corner (m).
         max: Vec<f64>,
-        /// Initial velocity (m/s); zero by default.
+        /// Initial velocity; zero by default.
         #[serde(default)]
-        velocity: Option<Vec<f64>>,
+        velocity: Option<InitialVelocity>,
     },
     /// A circle (2D) or sphere (3D): the lattice points of its bounding box inside it.
     Sphere {
@@ -151,9 +151,9 @@ pub enum Block {
         center: Vec<f64>,
         /// Radius (m).
         radius: f64,
-        /// Initial velocity (m/s); zero by default.
+        /// Initial velocity; zero by default.
         #[serde(default)]
-        velocity: Option<Vec<f64>>,
+        velocity: Option<InitialVelocity>,
     },
     /// An upright cylinder (3D only; its axis is the last axis).
     Cylinder {
@@ -163,9 +163,9 @@ pub enum Block {
         radius: f64,
         /// Height (m).
         height: f64,
-        /// Initial velocity (m/s); zero by default.
+        /// Initial velocity; zero by default.
         #[serde(default)]
-        velocity: Option<Vec<f64>>,
+        velocity: Option<InitialVelocity>,
     },
     /// Particles at the positions listed in a CSV file: one particle per line, `x,y` or
     /// `x,y,z` (a first line that is not numbers is a header); relative paths are taken from
@@ -173,10 +173,42 @@ pub enum Block {
     Particles {
         /// The file.
         file: String,
-        /// Initial velocity (m/s); zero by default.
+        /// Initial velocity; zero by default.
         #[serde(default)]
-        velocity: Option<Vec<f64>>,
+        velocity: Option<InitialVelocity>,
     },
+}
+
+/// The initial velocity of a block's particles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum InitialVelocity {
+    /// The same velocity (m/s) for every particle.
+    Uniform(Vec<f64>),
+    /// The Taylor-Green vortex (Taylor & Green 1937): with `k = 2 pi / length`,
+    /// `u = u0 sin(k x) cos(k y)`, `v = -u0 cos(k x) sin(k y)` (and `w = 0` in 3D);
+    /// divergence-free, periodic with period `length`.
+    TaylorGreen {
+        /// Peak speed (m/s).
+        u0: f64,
+        /// Period (m).
+        length: f64,
+    },
+}
+
+impl InitialVelocity {
+    /// The velocity at `x`, with `dim` components.
+    pub fn at(&self, x: &[f64], dim: usize) -> Vec<f64> {
+        match self {
+            InitialVelocity::Uniform(v) => v.clone(),
+            InitialVelocity::TaylorGreen { u0, length } => {
+                let k = 2.0 * std::f64::consts::PI / length;
+                let mut v = vec![0.0; dim];
+                v[0] = u0 * (k * x[0]).sin() * (k * x[1]).cos();
+                v[1] = -u0 * (k * x[0]).cos() * (k * x[1]).sin();
+                v
+            }
+        }
+    }
 }
 
 /// A solid the walls are built from (besides the tank).

@@ -88,8 +88,19 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     ordered_box("tank", &scene.tank.min, &scene.tank.max, dim)?;
     for (i, block) in scene.blocks.iter().enumerate() {
         let at = |f: &str| format!("blocks[{i}].{f}");
-        if let Some(v) = block.velocity() {
-            finite_vec(&at("velocity"), v, dim)?;
+        match block.velocity() {
+            Some(InitialVelocity::Uniform(v)) => finite_vec(&at("velocity.Uniform"), v, dim)?,
+            Some(InitialVelocity::TaylorGreen { u0, length }) => {
+                if !u0.is_finite() {
+                    return Err(SceneError::invalid(
+                        at("velocity.TaylorGreen.u0"),
+                        u0,
+                        "a finite speed",
+                    ));
+                }
+                positive(&at("velocity.TaylorGreen.length"), *length)?;
+            }
+            None => {}
         }
         match block {
             Block::Box { min, max, .. } => ordered_box(&format!("blocks[{i}]"), min, max, dim)?,

@@ -10,7 +10,7 @@ const TEXT: &str = r#"(
     fluid: (density: 1000.0, sound_speed: Fixed(30.0)),
     gravity: [0.0, -9.81],
     tank: (min: [0.0, 0.0], max: [1.0, 1.0]),
-    blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: [1.0, 0.0])],
+    blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: Uniform([1.0, 0.0]))],
     density: Summation,
     viscosity: Laminar(nu: 1e-3),
     boundaries: [DynamicParticles()],
@@ -130,7 +130,7 @@ fn models_from_code_must_match_their_slot() {
 
 fn with_block(block: &str, dim3: bool) -> String {
     let text = TEXT.replace(
-        "blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: [1.0, 0.0])]",
+        "blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: Uniform([1.0, 0.0]))]",
         &format!("blocks: [{block}]"),
     );
     if dim3 {
@@ -198,5 +198,34 @@ fn spheres_cylinders_and_particle_files_fill_with_particles() {
             .unwrap_err()
             .to_string()
             .contains("a 3D scene")
+    );
+}
+
+#[test]
+fn a_taylor_green_block_starts_on_the_vortex() {
+    let text = with_block(
+        "Box(min: [0.0, 0.0], max: [1.0, 1.0], velocity: TaylorGreen(u0: 2.0, length: 1.0))",
+        false,
+    );
+    let scene = parse(&text).unwrap();
+    validate(&scene).unwrap();
+    let seeds = scene.blocks[0].seeds(0.05, 2, scene.base()).unwrap();
+    assert_eq!(seeds.len(), 400);
+    let k = 2.0 * std::f64::consts::PI;
+    let (mut px, mut py) = (0.0, 0.0);
+    for (x, v) in &seeds {
+        assert!((v[0] - 2.0 * (k * x[0]).sin() * (k * x[1]).cos()).abs() < 1e-12);
+        assert!((v[1] + 2.0 * (k * x[0]).cos() * (k * x[1]).sin()).abs() < 1e-12);
+        px += v[0];
+        py += v[1];
+    }
+    // Whole periods: no net momentum.
+    assert!(px.abs() < 1e-9 && py.abs() < 1e-9);
+    let bad = parse(&text.replace("length: 1.0", "length: 0.0")).unwrap();
+    assert!(
+        validate(&bad)
+            .unwrap_err()
+            .to_string()
+            .contains("blocks[0].velocity.TaylorGreen.length = 0")
     );
 }
