@@ -282,6 +282,32 @@ fn a_diverging_run_stops_with_a_diagnosis_and_keeps_its_last_good_frame() {
     assert!(d["quantity"].as_str().is_some());
     let frames = pvd_frames(&out);
     assert!(!frames.is_empty());
+    // Every frame and probe sample predates the diverged step.
+    let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
+    let last_frame: f64 = pvd
+        .split("timestep=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap().parse::<f64>().unwrap())
+        .fold(0.0, f64::max);
+    let diverged_at = d["time"].as_f64().unwrap();
+    assert!(
+        last_frame < diverged_at,
+        "frame at t = {last_frame} written after the divergence at {diverged_at}"
+    );
+    let front = std::fs::read_to_string(out.join("probes/front.csv")).unwrap();
+    let last_sample: f64 = front
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        last_sample < diverged_at,
+        "probe sample at t = {last_sample} after the divergence at {diverged_at}"
+    );
     for frame in &frames {
         let piece = read_vtu(frame);
         for attr in &piece.data.point {

@@ -207,10 +207,7 @@ impl<V: Vector> SimBuilder<V> {
         b.add_systems(SphSet::Neighbours, build_neighbours::<V>);
         crate::with_kernel!(b.config.kernel, K => b.add_systems(SphSet::Neighbours, build_neighbour_list::<V, K>));
         b.add_systems(SphSet::Diagnostics, check_divergence::<V>);
-        b.add_systems(
-            SphSet::Scatter,
-            scatter::<V>.run_if(crate::diagnostics::healthy),
-        );
+        b.add_systems(SphSet::Scatter, scatter::<V>);
         if b.config.gravity != V::ZERO {
             let g = b.config.gravity;
             b.add_body_force(crate::forces::gravity::GravityForce(g));

@@ -12,6 +12,7 @@
 //!
 //! Boundaries come before forces (DESIGN.md lists them after): a wall model sets the wall
 //! state that the forces read. Systems in one set run in the order the models added them.
+//! Scatter and Output are skipped once a step has diverged.
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleConfigs, ScheduleLabel, SingleThreadedExecutor};
@@ -126,6 +127,13 @@ impl PhaseSchedules {
                 .collect();
             for w in sets.windows(2) {
                 s.configure_sets(w[1].after(w[0]));
+            }
+            // A diverged state is neither copied back nor written: the world and the output
+            // files keep the last good state.
+            if phase == Phase::End {
+                s.configure_sets(
+                    (SphSet::Scatter, SphSet::Output).run_if(crate::diagnostics::healthy),
+                );
             }
             s
         });
