@@ -38,8 +38,9 @@ fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
     path
 }
 
-/// Runs `sph run` on `text` and expects exit 2, `needles` in stderr and no output folder.
-fn rejects(text: &str, extra: &[&str], needles: &[&str]) {
+/// Writes `text` as a scene into a fresh folder and runs `sph run` on it into `out/` there,
+/// with `extra` arguments.
+fn run_text(text: &str, extra: &[&str]) -> (tempfile::TempDir, PathBuf, Output) {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(dir.path(), "bad.ron", text);
     let out = dir.path().join("out");
@@ -48,10 +49,17 @@ fn rejects(text: &str, extra: &[&str], needles: &[&str]) {
         scene.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-        "--quiet",
     ];
     args.extend_from_slice(extra);
     let o = sph(&args);
+    (dir, out, o)
+}
+
+/// Runs `sph run` on `text` and expects exit 2, `needles` in stderr and no output folder.
+fn rejects(text: &str, extra: &[&str], needles: &[&str]) {
+    let mut args = vec!["--quiet"];
+    args.extend_from_slice(extra);
+    let (_dir, out, o) = run_text(text, &args);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "stderr: {err}");
     for n in needles {
@@ -188,17 +196,8 @@ fn pvd_frames(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn a_run_writes_frames_probes_and_a_summary() {
-    let dir = tempfile::tempdir().unwrap();
-    let scene = write_scene(dir.path(), "tank.ron", SCENE);
-    let out = dir.path().join("out");
-    let o = sph(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "resolution.dx=0.025",
-    ]);
+    let (dir, out, o) = run_text(SCENE, &["--set", "resolution.dx=0.025"]);
+    let scene = dir.path().join("bad.ron");
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
     // Not a terminal: plain progress lines, then the closing line.
     let err = stderr(&o);
@@ -253,23 +252,19 @@ fn a_run_writes_frames_probes_and_a_summary() {
 
 #[test]
 fn a_diverging_run_stops_with_a_diagnosis_and_keeps_its_last_good_frame() {
-    let dir = tempfile::tempdir().unwrap();
-    let scene = write_scene(dir.path(), "tank.ron", SCENE);
-    let out = dir.path().join("out");
     // Ten times the acoustic CFL limit.
-    let o = sph(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--set",
-        "time_step={\"Fixed\": {\"dt\": 0.02}}",
-        "--set",
-        "output.interval=0.02",
-        "--set",
-        "end_time=10.0",
-    ]);
+    let (_dir, out, o) = run_text(
+        SCENE,
+        &[
+            "--quiet",
+            "--set",
+            "time_step={\"Fixed\": {\"dt\": 0.02}}",
+            "--set",
+            "output.interval=0.02",
+            "--set",
+            "end_time=10.0",
+        ],
+    );
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "stderr: {err}");
     assert!(err.contains("diverged at step"), "{err}");
