@@ -309,17 +309,17 @@ pub fn sample_point_pressure<V: Vector, K: KernelShape>(
     mut probes: ResMut<PointProbes<V>>,
     mut log: ResMut<ProbeLog>,
 ) {
-    let probes = &mut *probes;
-    let due: Vec<usize> = (0..probes.probes.len())
-        .filter(|&i| probes.probes[i].cadence.due(clock.time))
-        .collect();
-    if due.is_empty() {
-        return;
-    }
-    let grid = probes.grid.get_or_insert_with(|| shared.clone());
-    grid.build(&parts.pos);
-    for i in due {
-        let probe = &probes.probes[i];
+    let PointProbes { probes, grid } = &mut *probes;
+    let mut built = false;
+    for probe in probes.iter_mut() {
+        if !probe.cadence.due(clock.time) {
+            continue;
+        }
+        let grid = grid.get_or_insert_with(|| shared.clone());
+        if !built {
+            grid.build(&parts.pos);
+            built = true;
+        }
         let p = shepard(&parts, grid, &kernel, probe.at, |b| parts.p[b]);
         log.series[probe.series].rows.push(vec![clock.time, p]);
     }
