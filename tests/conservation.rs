@@ -8,8 +8,7 @@ fn config(gravity: DVec2, dt: f64) -> SimConfig<DVec2> {
         dx: 0.05,
         h: 1.414 * 0.05,
         kernel: KernelKind::WendlandC2,
-        rest_density: 1000.0,
-        sound_speed: 100.0,
+        materials: vec![Material::new(1000.0, 100.0)],
         gravity,
         time_step: TimeStepControl::Fixed { dt },
         domain: None,
@@ -63,7 +62,7 @@ fn a_single_particle_falls_on_the_parabola() {
         let name = integrator.name();
         let mut sim = simulate(
             config(g, 1e-3),
-            vec![ParticleInit { pos: x0, vel: v0 }],
+            vec![ParticleInit::new(x0, v0)],
             core_models(integrator),
         );
         sim.run_until(1.0, |_| {}).expect("stable");
@@ -83,10 +82,7 @@ fn explicit_euler_converges_at_first_order() {
     let g = DVec2::new(0.0, -9.81);
     let mut errors = vec![];
     for dt in [2e-3, 1e-3] {
-        let init = ParticleInit {
-            pos: DVec2::ZERO,
-            vel: DVec2::ZERO,
-        };
+        let init = ParticleInit::new(DVec2::ZERO, DVec2::ZERO);
         let mut sim = simulate(
             config(g, dt),
             vec![init],
@@ -120,10 +116,7 @@ fn a_random_cloud_conserves_linear_momentum() {
                 (i as f64 + 0.3 * rand()) * dx,
                 (j as f64 + 0.3 * rand()) * dx,
             );
-            particles.push(ParticleInit {
-                pos,
-                vel: DVec2::new(rand(), rand()) * 0.5,
-            });
+            particles.push(ParticleInit::new(pos, DVec2::new(rand(), rand()) * 0.5));
         }
     }
     let mass = 1000.0 * dx * dx;

@@ -1,6 +1,6 @@
 //! `docs/scene-format.md` documents every field and variant of the schema: every key of the
 //! serialised scenes below (which together use every option) appears in the document as the
-//! start of a code span.
+//! start of a code span, and every model registered in any slot has a table row.
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -10,13 +10,13 @@ const SCENES: [&str; 2] = [
         dimension: 2,
         resolution: (dx: 0.05, h_factor: 1.3),
         kernel: QuinticSpline,
-        fluid: (density: 1000.0, sound_speed: SqrtGH(20.0)),
+        materials: [(name: "water", density: 1000.0, sound_speed: SqrtGH(20.0))],
         gravity: [0.0, -9.81],
         tank: (min: [0.0, 0.0], max: [1.0, 1.0], open_top: false),
         blocks: [
-            Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: Uniform([0.0, 0.0])),
-            Sphere(center: [0.7, 0.7], radius: 0.1, velocity: TaylorGreen(u0: 1.0, length: 1.0)),
-            Particles(file: "points.csv"),
+            Box(min: [0.0, 0.0], max: [0.5, 0.5], material: "water", initial: [Uniform([0.0, 0.0])]),
+            Sphere(center: [0.7, 0.7], radius: 0.1, initial: [TaylorGreen(u0: 1.0, length: 1.0), Jitter(amplitude: 0.1)]),
+            Particles(file: "points.ply"),
         ],
         walls: [
             Box(min: [0.8, 0.0], max: [0.9, 0.2]),
@@ -34,16 +34,20 @@ const SCENES: [&str; 2] = [
         output: (dir: "out/x", interval: 0.1),
         probes: [Front(every: 0.1), Pressure(name: "p", at: [0.5, 0.1], every: 0.1), KineticEnergy(every: 0.1)],
         outputs: [Vtk(every: 0.1)],
+        seed: 3,
     )"#,
     r#"(
         dimension: 3,
         resolution: (dx: 0.1),
         kernel: CubicSpline,
-        fluid: (density: 1000.0, sound_speed: Fixed(20.0)),
+        materials: [
+            (name: "water", density: 1000.0, sound_speed: Fixed(20.0)),
+            (name: "oil", density: 900.0, sound_speed: Fixed(20.0), viscosity: 1e-4),
+        ],
         tank: (min: [0.0, 0.0, 0.0], max: [1.0, 1.0, 1.0]),
         blocks: [
             Box(min: [0.0, 0.0, 0.0], max: [0.5, 0.5, 0.5]),
-            Cylinder(base: [0.7, 0.7, 0.0], radius: 0.1, height: 0.3),
+            Cylinder(base: [0.7, 0.7, 0.0], radius: 0.1, height: 0.3, material: "oil"),
         ],
         density: Continuity(diffusion: MolteniColagrossi(delta: 0.1)),
         viscosity: Laminar(nu: 1e-6),
@@ -95,4 +99,15 @@ fn the_scene_reference_covers_every_field() {
         "docs/scene-format.md does not document: {missing:?}"
     );
     assert!(all.len() > 50, "{} keys", all.len());
+    // Every registered model, in every slot, has its entry.
+    let undocumented: Vec<String> = sph_core::model::Slot::ALL
+        .iter()
+        .flat_map(|slot| registry.names(*slot))
+        .filter(|name| !doc.contains(&format!("| `{name}` |")))
+        .map(String::from)
+        .collect();
+    assert!(
+        undocumented.is_empty(),
+        "docs/scene-format.md has no table row for the models {undocumented:?}"
+    );
 }

@@ -6,7 +6,7 @@ use std::process::{Command, Output};
 const SCENE: &str = r#"(
     dimension: 2,
     resolution: (dx: 0.05, h_factor: 1.414),
-    fluid: (density: 1000.0, sound_speed: SqrtGH(20.0)),
+    materials: [(name: "water", density: 1000.0, sound_speed: SqrtGH(20.0))],
     gravity: [0.0, -9.81],
     tank: (min: [0.0, 0.0], max: [0.5, 0.6], open_top: true),
     blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.3])],
@@ -125,7 +125,16 @@ fn values_out_of_range_name_field_value_and_range() {
     rejects(
         &SCENE.replace("density: 1000.0", "density: 0.0"),
         &[],
-        &["bad.ron:4:13:", "fluid.density = 0", "> 0"],
+        &["bad.ron:4:33:", "materials[0].density = 0", "> 0"],
+    );
+    rejects(
+        &SCENE.replace("max: [0.5, 0.3])", "max: [0.5, 0.3], material: \"oil\")"),
+        &[],
+        &[
+            "bad.ron:7:",
+            "blocks[0].material = \"oil\"",
+            "one of the scene's materials: water",
+        ],
     );
     rejects(
         &SCENE.replace("end_time: 0.02", "end_time: 0.0"),
@@ -247,7 +256,10 @@ fn a_run_writes_frames_probes_and_a_summary() {
         + summary["boundary_particles"].as_u64().unwrap();
     assert_eq!(piece.num_points() as u64, n);
     let names: Vec<&str> = piece.data.point.iter().map(|a| a.name()).collect();
-    assert_eq!(names, ["velocity", "density", "pressure", "kind", "id"]);
+    assert_eq!(
+        names,
+        ["velocity", "density", "pressure", "kind", "material", "id"]
+    );
 }
 
 #[test]

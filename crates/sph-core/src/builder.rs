@@ -4,6 +4,7 @@ use crate::components::*;
 use crate::diagnostics::{RunStatus, check_divergence};
 use crate::forces::body::{BodyForce, BodyForceModel, body_force};
 use crate::kernel::{Kernel, KernelKind};
+use crate::material::{Material, MaterialId, Materials};
 use crate::neighbours::{NeighbourGrid, NeighbourList, build_neighbour_list};
 use crate::particles::{Particles, build_neighbours, gather, scatter};
 use crate::schedule::{PhaseSchedules, SphSet};
@@ -16,12 +17,16 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::system::ScheduleSystem;
 
 /// Physical and numerical constants every model may read, derived once from the scene.
+/// Per-material values are in [`Materials`].
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct FluidProperties {
-    /// Rest density `rho0` (kg/m^3).
+    /// Rest density `rho0` of the reference material, index 0, that walls are made of
+    /// (kg/m^3).
     pub rest_density: f64,
-    /// Reference speed of sound `c0` (m/s).
+    /// Speed of sound `c0` of the reference material (m/s).
     pub sound_speed: f64,
+    /// The largest speed of sound of all materials (m/s), for the acoustic time-step limit.
+    pub max_sound_speed: f64,
     /// Particle spacing `dx` (m).
     pub dx: f64,
     /// Smoothing length `h` (m).
@@ -76,10 +81,8 @@ pub struct SimConfig<V: Vector> {
     pub h: f64,
     /// Kernel.
     pub kernel: KernelKind,
-    /// Rest density.
-    pub rest_density: f64,
-    /// Speed of sound.
-    pub sound_speed: f64,
+    /// Fluid materials, at least one; the first is the reference material walls are made of.
+    pub materials: Vec<Material>,
     /// Gravity.
     pub gravity: V,
     /// Time-step rule.
@@ -101,6 +104,19 @@ pub struct ParticleInit<V: Vector> {
     pub pos: V,
     /// Velocity.
     pub vel: V,
+    /// Index of its material in [`SimConfig::materials`] (0 for walls).
+    pub material: u16,
+}
+
+impl<V: Vector> ParticleInit<V> {
+    /// A particle of the reference material at `pos` moving at `vel`.
+    pub fn new(pos: V, vel: V) -> Self {
+        ParticleInit {
+            pos,
+            vel,
+            material: 0,
+        }
+    }
 }
 
 /// A component a particle carries, for `sph inspect` and bytes per particle.
@@ -138,8 +154,11 @@ pub struct SimBuilder<V: Vector> {
     wall_extra: Vec<Inserter>,
     components: Vec<ComponentRecord>,
     stages: usize,
-    pressure_to_density: Option<Box<dyn Fn(f64) -> f64>>,
-    hydrostatic_surface: Option<Box<dyn Fn(V) -> Option<f64>>>,
+    pressure_to_density: Option<Box<dyn Fn(f64, usize) -> f64>>,
+    hydrostatic_pressure: Option<Box<dyn Fn(V) -> Option<f64>>>,
+    block_start: usize,
+    blocks: usize,
+    seed: u64,
 }
 
 fn record<C>(fluid: bool, wall: bool) -> ComponentRecord {
@@ -154,11 +173,17 @@ fn record<C>(fluid: bool, wall: bool) -> ComponentRecord {
 impl<V: Vector> SimBuilder<V> {
     /// A builder with the core systems (gather, neighbours, time step, diagnostics, scatter).
     pub fn new(config: SimConfig<V>) -> Self {
+        assert!(
+            !config.materials.is_empty() && config.materials.len() <= usize::from(u16::MAX),
+            "a simulation needs between 1 and 65535 materials"
+        );
         let mut world = World::new();
         let schedules = PhaseSchedules::new();
+        let materials = Materials(config.materials.clone());
         world.insert_resource(FluidProperties {
-            rest_density: config.rest_density,
-            sound_speed: config.sound_speed,
+            rest_density: materials.0[0].rest_density,
+            sound_speed: materials.0[0].sound_speed,
+            max_sound_speed: materials.max_sound_speed(),
             dx: config.dx,
             h: config.h,
             dim: V::DIM,
@@ -166,7 +191,11 @@ impl<V: Vector> SimBuilder<V> {
         world.insert_resource(Gravity(config.gravity));
         world.insert_resource(config.time_step);
         world.insert_resource(OutputInterval(config.output_interval));
-        world.insert_resource(Particles::<V>::default());
+        let several = materials.several();
+        let mut particles = Particles::<V>::default();
+        particles.several_materials = several;
+        world.insert_resource(particles);
+        world.insert_resource(materials);
         world.insert_resource(NeighbourGrid::<V>::new(
             config.kernel.support() * config.h,
             config.domain,
@@ -178,7 +207,7 @@ impl<V: Vector> SimBuilder<V> {
         world.insert_resource(StepCap::default());
         world.insert_resource(RunStatus::default());
         crate::with_kernel!(config.kernel, K => world.insert_resource(Kernel::<K>::new(config.h, V::DIM)));
-        let components = vec![
+        let mut components = vec![
             record::<Position<V>>(true, true),
             record::<Velocity<V>>(true, true),
             record::<Mass>(true, true),
@@ -188,6 +217,9 @@ impl<V: Vector> SimBuilder<V> {
             record::<Slot>(true, true),
             record::<Acceleration<V>>(true, false),
         ];
+        if several {
+            components.push(record::<MaterialId>(true, false));
+        }
         let mut b = SimBuilder {
             world,
             schedules,
@@ -199,7 +231,10 @@ impl<V: Vector> SimBuilder<V> {
             components,
             stages: 1,
             pressure_to_density: None,
-            hydrostatic_surface: None,
+            hydrostatic_pressure: None,
+            block_start: 0,
+            blocks: 0,
+            seed: 0,
         };
         b.add_systems(SphSet::Gather, gather::<V>);
         b.add_systems(SphSet::TimeStep, (acoustic_limit::<V>, force_limit::<V>));
@@ -306,49 +341,72 @@ impl<V: Vector> SimBuilder<V> {
         self
     }
 
+    /// Adds the fluid particles of one block; until the next block, [`Self::block_mut`]
+    /// returns them (initial-condition models use it).
+    pub fn add_block(&mut self, particles: impl IntoIterator<Item = ParticleInit<V>>) -> &mut Self {
+        self.block_start = self.fluid.len();
+        self.blocks += 1;
+        self.add_fluid(particles)
+    }
+
+    /// Index (0-based) of the block added last by [`Self::add_block`].
+    pub fn block_index(&self) -> usize {
+        self.blocks.saturating_sub(1)
+    }
+
+    /// Sets the seed of every random number a model draws (default 0).
+    pub fn set_seed(&mut self, seed: u64) -> &mut Self {
+        self.seed = seed;
+        self
+    }
+
+    /// The seed models draw random numbers from.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The fluid particles of the block added last by [`Self::add_block`].
+    pub fn block_mut(&mut self) -> &mut [ParticleInit<V>] {
+        &mut self.fluid[self.block_start..]
+    }
+
     /// Adds wall particles.
     pub fn add_walls(&mut self, particles: impl IntoIterator<Item = ParticleInit<V>>) -> &mut Self {
         self.walls.extend(particles);
         self
     }
 
-    /// The equation of state, inverted: density for a pressure. Used for the hydrostatic
-    /// initial state.
-    pub fn set_pressure_to_density(&mut self, f: impl Fn(f64) -> f64 + 'static) -> &mut Self {
+    /// The equation of state, inverted: density for a pressure and a material index. Used
+    /// for the hydrostatic initial state.
+    pub fn set_pressure_to_density(
+        &mut self,
+        f: impl Fn(f64, usize) -> f64 + 'static,
+    ) -> &mut Self {
         self.pressure_to_density = Some(Box::new(f));
         self
     }
 
-    /// Starts particles at hydrostatic density: `surface(x)` is the height (measured against
-    /// gravity) of the free surface above `x`, or `None` where no fluid is above it; then
-    /// `P = rho0 |g| (surface - height)` and `rho = EOS^-1(P)`, else `rho = rho0`.
-    pub fn set_hydrostatic_surface(
+    /// Starts particles at the density of a given initial pressure: `pressure(x)` is the
+    /// pressure at `x` (the hydrostatic `P = integral of rho0 |g| dz` over the fluid above,
+    /// say) or `None` where the particle starts at rest density; then
+    /// `rho = EOS^-1(P)` of the particle's material.
+    pub fn set_initial_pressure(
         &mut self,
-        surface: impl Fn(V) -> Option<f64> + 'static,
+        pressure: impl Fn(V) -> Option<f64> + 'static,
     ) -> &mut Self {
-        self.hydrostatic_surface = Some(Box::new(surface));
+        self.hydrostatic_pressure = Some(Box::new(pressure));
         self
     }
 
     /// Spawns the particles and returns the simulation.
     pub fn finish(mut self) -> Simulation<V> {
-        let rho0 = self.config.rest_density;
-        let mass = rho0 * self.config.dx.powi(V::DIM as i32);
-        let g = self.config.gravity;
-        let g_len = g.length();
-        let density = |x: V| -> f64 {
-            match (
-                &self.pressure_to_density,
-                &self.hydrostatic_surface,
-                g_len > 0.0,
-            ) {
-                (Some(inv), Some(surface), true) => match surface(x) {
-                    Some(level) => {
-                        let height = -x.dot(g) / g_len;
-                        inv(rho0 * g_len * (level - height).max(0.0))
-                    }
-                    None => rho0,
-                },
+        let volume = self.config.dx.powi(V::DIM as i32);
+        let materials = std::mem::take(&mut self.config.materials);
+        let several = materials.len() > 1;
+        let density = |x: V, m: usize| -> f64 {
+            let rho0 = materials[m].rest_density;
+            match (&self.pressure_to_density, &self.hydrostatic_pressure) {
+                (Some(inv), Some(pressure)) => pressure(x).map_or(rho0, |p| inv(p, m)),
                 _ => rho0,
             }
         };
@@ -357,11 +415,12 @@ impl<V: Vector> SimBuilder<V> {
         let walls = std::mem::take(&mut self.walls);
         for (list, is_fluid) in [(&fluid, true), (&walls, false)] {
             for p in list {
-                let rho = density(p.pos);
+                let m = usize::from(p.material);
+                let rho = density(p.pos, m);
                 let mut e = self.world.spawn((
                     Position(p.pos),
                     Velocity(p.vel),
-                    Mass(mass),
+                    Mass(materials[m].rest_density * volume),
                     Density(rho),
                     Pressure(0.0),
                     ParticleId(id),
@@ -370,6 +429,9 @@ impl<V: Vector> SimBuilder<V> {
                 id += 1;
                 if is_fluid {
                     e.insert((Fluid, Acceleration(V::ZERO)));
+                    if several {
+                        e.insert(MaterialId(p.material));
+                    }
                     for f in &self.fluid_extra {
                         f(&mut e);
                     }

@@ -8,6 +8,7 @@ pub fn register(r: &mut Registry) {
     use crate::density::{ContinuityDensity, SummationDensity};
     use crate::eos::Tait;
     use crate::forces::{ArtificialViscosity, LaminarViscosity, PressureGradient};
+    use crate::initial::{Jitter, TaylorGreen, UniformVelocity};
     use crate::integrate::{ExplicitEuler, Leapfrog, Symplectic};
     use crate::probes::{FrontProbe, KineticEnergyProbe, PointPressureProbe};
     r.register::<SummationDensity>()
@@ -22,5 +23,8 @@ pub fn register(r: &mut Registry) {
         .register::<Symplectic>()
         .register::<FrontProbe>()
         .register::<KineticEnergyProbe>()
-        .register::<PointPressureProbe>();
+        .register::<PointPressureProbe>()
+        .register::<UniformVelocity>()
+        .register::<TaylorGreen>()
+        .register::<Jitter>();
 }

@@ -5,7 +5,7 @@
 //! `|v| > c0` (the weakly compressible assumption, Mach < 0.1, is then lost by far), or when
 //! `rho / rho0` leaves `[0.5, 2]`. Wall particles are checked for their density.
 
-use crate::builder::FluidProperties;
+use crate::material::Materials;
 use crate::particles::Particles;
 use crate::simulation::SimClock;
 use crate::vector::Vector;
@@ -55,7 +55,7 @@ pub fn healthy(status: Res<RunStatus>) -> bool {
 /// not depend on the thread count).
 pub fn check_divergence<V: Vector>(
     parts: Res<Particles<V>>,
-    props: Res<FluidProperties>,
+    materials: Res<Materials>,
     clock: Res<SimClock>,
     mut status: ResMut<RunStatus>,
 ) {
@@ -63,9 +63,9 @@ pub fn check_divergence<V: Vector>(
         return;
     }
     let (lo, hi) = DENSITY_RATIO_RANGE;
-    let c0 = props.sound_speed;
-    let rho0 = props.rest_density;
     let check = |i: usize| -> Option<(&'static str, f64, String)> {
+        let material = &materials.0[parts.material_of(i)];
+        let (c0, rho0) = (material.sound_speed, material.rest_density);
         let ratio = parts.rho[i] / rho0;
         if i < parts.n_fluid {
             let x = parts.pos[i];

@@ -10,7 +10,7 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// The Tait equation of state; `c0` and `rho0` come from the fluid.
+/// The Tait equation of state; `c0` and `rho0` come from each particle's material.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tait {
@@ -31,7 +31,7 @@ impl Default for Tait {
     }
 }
 
-/// Resolved Tait constants.
+/// Resolved Tait constants of one material.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct TaitEos {
     /// Stiffness `B = c0^2 rho0 / gamma` (Pa).
@@ -68,24 +68,43 @@ impl Model for Tait {
         ParamError::check_range("gamma", self.gamma, 1.0, 10.0)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        let cfg = b.config();
-        let eos = TaitEos {
-            b: cfg.sound_speed * cfg.sound_speed * cfg.rest_density / self.gamma,
-            rho0: cfg.rest_density,
-            gamma: self.gamma,
-        };
-        b.insert_resource(eos);
-        b.set_pressure_to_density(move |p| eos.density(p));
+        let table = TaitTable(
+            b.config()
+                .materials
+                .iter()
+                .map(|m| TaitEos {
+                    b: m.sound_speed * m.sound_speed * m.rest_density / self.gamma,
+                    rho0: m.rest_density,
+                    gamma: self.gamma,
+                })
+                .collect(),
+        );
+        let inverse = table.clone();
+        b.insert_resource(table);
+        b.set_pressure_to_density(move |p, m| inverse.0[m].density(p));
         b.add_systems(SphSet::EquationOfState, tait_pressure::<V>);
         Ok(())
     }
 }
 
-/// Pressure of every particle from its density.
-pub fn tait_pressure<V: Vector>(mut parts: ResMut<Particles<V>>, eos: Res<TaitEos>) {
+/// The Tait constants of every material, in the order of
+/// [`Materials`](crate::material::Materials).
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct TaitTable(pub Vec<TaitEos>);
+
+/// Pressure of every particle from its density and its material's constants.
+pub fn tait_pressure<V: Vector>(mut parts: ResMut<Particles<V>>, eos: Res<TaitTable>) {
     let p = &mut *parts;
-    p.p.par_iter_mut()
-        .zip(p.rho.par_iter())
-        .with_min_len(1024)
-        .for_each(|(p, rho)| *p = eos.pressure(*rho));
+    if p.material.is_empty() {
+        let eos = eos.0[0];
+        p.p.par_iter_mut()
+            .zip(p.rho.par_iter())
+            .with_min_len(1024)
+            .for_each(|(p, rho)| *p = eos.pressure(*rho));
+    } else {
+        p.p.par_iter_mut()
+            .zip(p.rho.par_iter().zip(p.material.par_iter()))
+            .with_min_len(1024)
+            .for_each(|(p, (rho, m))| *p = eos.0[usize::from(*m)].pressure(*rho));
+    }
 }

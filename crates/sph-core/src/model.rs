@@ -2,7 +2,7 @@
 //!
 //! A model is a serde parameter type that implements [`Model`]: it names itself, says which
 //! slot of a scene it fills (density, equation of state, viscosity, force, boundary,
-//! integrator, probe, output), checks its parameters, and in [`Model::build`] adds its
+//! integrator, probe, output, initial condition of a block), checks its parameters, and in [`Model::build`] adds its
 //! components, resources, systems (each in a [`SphSet`](crate::schedule::SphSet)) and
 //! time-step limits to a [`SimBuilder`]. A [`Registry`] maps names to models; the scene loader
 //! looks names up there and reports unknown ones with the list of known names. The built-ins
@@ -67,11 +67,13 @@ pub enum Slot {
     Probe,
     /// An output writer.
     Output,
+    /// An initial condition of a fluid block (velocity field, displacement).
+    InitialCondition,
 }
 
 impl Slot {
     /// Every slot.
-    pub const ALL: [Slot; 8] = [
+    pub const ALL: [Slot; 9] = [
         Slot::Density,
         Slot::EquationOfState,
         Slot::Viscosity,
@@ -80,6 +82,7 @@ impl Slot {
         Slot::Integrator,
         Slot::Probe,
         Slot::Output,
+        Slot::InitialCondition,
     ];
 
     /// Human-readable name used in messages.
@@ -93,6 +96,7 @@ impl Slot {
             Slot::Integrator => "integrator",
             Slot::Probe => "probe",
             Slot::Output => "output",
+            Slot::InitialCondition => "initial-condition",
         }
     }
 }
@@ -123,6 +127,18 @@ impl ParamError {
                 field: field.to_string(),
                 value: value.to_string(),
                 expected,
+            });
+        }
+        Ok(())
+    }
+
+    /// Checks that `value` is finite.
+    pub fn check_finite(field: &str, value: f64) -> Result<(), ParamError> {
+        if !value.is_finite() {
+            return Err(ParamError {
+                field: field.to_string(),
+                value: value.to_string(),
+                expected: "a finite number".into(),
             });
         }
         Ok(())

@@ -9,6 +9,7 @@
 //! neighbours close in memory. Both are O(N), against the O(N K) pair work.
 
 use crate::components::*;
+use crate::material::MaterialId;
 use crate::neighbours::NeighbourGrid;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
@@ -33,12 +34,17 @@ pub struct Particles<V: Vector> {
     pub p: Vec<f64>,
     /// Density rates; empty unless the density model integrates the continuity equation.
     pub drho: Vec<f64>,
+    /// Material of each particle; empty unless the simulation has several materials (then
+    /// walls are material 0).
+    pub material: Vec<u16>,
     /// Stable particle ids.
     pub id: Vec<u32>,
     /// The entity of each index.
     pub entity: Vec<Entity>,
     /// Whether `drho` is in use.
     pub density_rate: bool,
+    /// Whether `material` is in use.
+    pub several_materials: bool,
     ranks: Vec<u32>,
     counts: Vec<u32>,
     next_entity: Vec<Entity>,
@@ -61,6 +67,16 @@ impl<V: Vector> Particles<V> {
         i < self.n_fluid
     }
 
+    /// The material index of particle `i` (0 when there is a single material).
+    #[inline(always)]
+    pub fn material_of(&self, i: usize) -> usize {
+        if self.material.is_empty() {
+            0
+        } else {
+            self.material[i] as usize
+        }
+    }
+
     /// Bytes held by the arrays per particle (capacity, not just length).
     pub fn bytes_per_particle(&self) -> f64 {
         let v = std::mem::size_of::<V>();
@@ -71,6 +87,7 @@ impl<V: Vector> Particles<V> {
                 + self.drho.capacity())
                 * 8
             + (self.id.capacity() + self.ranks.capacity()) * 4
+            + self.material.capacity() * 2
             + (self.entity.capacity() + self.next_entity.capacity())
                 * std::mem::size_of::<Entity>();
         bytes as f64 / self.len().max(1) as f64
@@ -85,6 +102,8 @@ impl<V: Vector> Particles<V> {
         self.rho.resize(n, 0.0);
         self.p.resize(n, 0.0);
         self.drho.resize(if self.density_rate { n } else { 0 }, 0.0);
+        self.material
+            .resize(if self.several_materials { n } else { 0 }, 0);
         self.id.resize(n, 0);
         self.entity.resize(n, Entity::PLACEHOLDER);
         self.ranks.resize(n, 0);
@@ -106,6 +125,7 @@ pub type GatherQuery<'w, 's, V> = Query<
         &'static Pressure,
         Option<&'static Acceleration<V>>,
         Option<&'static DensityRate>,
+        Option<&'static MaterialId>,
         Has<Fluid>,
     ),
 >;
@@ -117,7 +137,7 @@ pub fn gather<V: Vector>(mut parts: ResMut<Particles<V>>, mut q: GatherQuery<V>)
     let (mut n, mut n_fluid) = (0usize, 0usize);
     for item in q.iter() {
         n += 1;
-        n_fluid += item.10 as usize;
+        n_fluid += item.11 as usize;
     }
     let consistent = n == p.len()
         && n_fluid == p.n_fluid
@@ -139,7 +159,7 @@ pub fn gather<V: Vector>(mut parts: ResMut<Particles<V>>, mut q: GatherQuery<V>)
             *s += 1;
         }
     }
-    for (_, slot, id, x, v, m, rho, pressure, a, drho, _) in q.iter() {
+    for (_, slot, id, x, v, m, rho, pressure, a, drho, material, _) in q.iter() {
         let s = slot.0 as usize;
         p.id[s] = id.0;
         p.pos[s] = x.0;
@@ -152,6 +172,9 @@ pub fn gather<V: Vector>(mut parts: ResMut<Particles<V>>, mut q: GatherQuery<V>)
         }
         if let (Some(d), true) = (drho, p.density_rate) {
             p.drho[s] = d.0;
+        }
+        if p.several_materials {
+            p.material[s] = material.map_or(0, |m| m.0);
         }
     }
 }

@@ -30,13 +30,13 @@ pub struct SimClock {
 ///
 /// // One particle falling under gravity, symplectic integrator, continuity density.
 /// let config = SimConfig {
-///     dx: 0.1, h: 0.13, kernel: KernelKind::WendlandC2, rest_density: 1000.0,
-///     sound_speed: 20.0, gravity: DVec2::new(0.0, -9.81),
+///     dx: 0.1, h: 0.13, kernel: KernelKind::WendlandC2,
+///     materials: vec![Material::new(1000.0, 20.0)], gravity: DVec2::new(0.0, -9.81),
 ///     time_step: TimeStepControl::Fixed { dt: 1e-3 }, domain: None, tank: None, walls: vec![],
 ///     output_interval: 0.1,
 /// };
 /// let mut b = SimBuilder::<DVec2>::new(config);
-/// b.add_fluid([ParticleInit { pos: DVec2::ZERO, vel: DVec2::ZERO }]);
+/// b.add_fluid([ParticleInit::new(DVec2::ZERO, DVec2::ZERO)]);
 /// for model in [ModelEntry::new(ContinuityDensity::default()), ModelEntry::new(Tait::default()),
 ///               ModelEntry::new(PressureGradient), ModelEntry::new(Symplectic)] {
 ///     model.build(&mut b).unwrap();

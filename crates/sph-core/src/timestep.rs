@@ -86,7 +86,8 @@ impl DtStats {
     }
 }
 
-/// Acoustic limit `h / (c0 + |v|_max)` over fluid particles.
+/// Acoustic limit `h / (c0 + |v|_max)` over fluid particles, `c0` the largest of the
+/// materials.
 pub fn acoustic_limit<V: Vector>(
     parts: Res<Particles<V>>,
     props: Res<FluidProperties>,
@@ -96,7 +97,7 @@ pub fn acoustic_limit<V: Vector>(
         .par_iter()
         .map(|v| v.length_squared())
         .reduce(|| 0.0, f64::max);
-    limits.push("acoustic", props.h / (props.sound_speed + v2.sqrt()));
+    limits.push("acoustic", props.h / (props.max_sound_speed + v2.sqrt()));
 }
 
 /// Force limit `sqrt(h / |a|_max)` over fluid particles.

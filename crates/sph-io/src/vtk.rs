@@ -1,6 +1,7 @@
 //! ParaView output: one VTK XML unstructured-grid file per frame (`frames/frame_NNNNNN.vtu`,
 //! one vertex cell per particle) and a `frames.pvd` collection that ParaView opens as a time
-//! series. Point data: `velocity`, `density`, `pressure`, `kind` (0 fluid, 1 wall) and `id`.
+//! series. Point data: `velocity`, `density`, `pressure`, `kind` (0 fluid, 1 wall), `material`
+//! (index into the scene's materials; walls are 0) and `id`.
 
 use crate::atomic::write_atomic;
 use crate::status::OutputStatus;
@@ -70,6 +71,7 @@ pub fn frame_document<V: Vector>(parts: &Particles<V>, time: f64) -> Vtk {
     let kind: Vec<i32> = (0..n)
         .map(|i| if parts.is_fluid(i) { 0 } else { 1 })
         .collect();
+    let material: Vec<i32> = (0..n).map(|i| parts.material_of(i) as i32).collect();
     let piece = UnstructuredGridPiece {
         points: IOBuffer::F64(points),
         cells: Cells {
@@ -85,6 +87,7 @@ pub fn frame_document<V: Vector>(parts: &Particles<V>, time: f64) -> Vtk {
                 Attribute::scalars("density", 1).with_data(parts.rho.clone()),
                 Attribute::scalars("pressure", 1).with_data(parts.p.clone()),
                 Attribute::scalars("kind", 1).with_data(kind),
+                Attribute::scalars("material", 1).with_data(material),
                 Attribute::scalars("id", 1).with_data(parts.id.clone()),
             ],
             cell: vec![],

@@ -44,12 +44,12 @@ pub struct BuildOptions {
 }
 
 /// Quantities derived from a scene.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Derived {
     /// Smoothing length (m).
     pub h: f64,
-    /// Speed of sound (m/s).
-    pub sound_speed: f64,
+    /// Speed of sound of each material, in the scene's order (m/s).
+    pub sound_speeds: Vec<f64>,
     /// Fluid depth used for `SqrtGH` (m).
     pub depth: f64,
     /// Number of fluid particles.
@@ -75,13 +75,17 @@ pub fn derive(scene: &Scene) -> Result<Derived, SceneError> {
         .as_deref()
         .map(|g| g.iter().map(|x| x * x).sum::<f64>().sqrt())
         .unwrap_or(0.0);
-    let sound_speed = match scene.fluid.sound_speed {
-        SoundSpeed::Fixed(c) => c,
-        SoundSpeed::SqrtGH(k) => k * (g * depth).sqrt(),
-    };
+    let sound_speeds = scene
+        .materials
+        .iter()
+        .map(|m| match m.sound_speed {
+            SoundSpeed::Fixed(c) => c,
+            SoundSpeed::SqrtGH(k) => k * (g * depth).sqrt(),
+        })
+        .collect();
     Ok(Derived {
         h: scene.resolution.h_factor * dx,
-        sound_speed,
+        sound_speeds,
         depth,
         fluid_particles: count,
     })
@@ -133,15 +137,26 @@ pub fn build_dim<V: Vector>(
     let dim = V::DIM;
     let dx = scene.resolution.dx;
     let derived = derive(scene)?;
-    if derived.sound_speed <= 0.0 || !derived.sound_speed.is_finite() {
-        return Err(SceneError::invalid(
-            "fluid.sound_speed",
-            format!(
-                "{:?} (c0 = {})",
-                scene.fluid.sound_speed, derived.sound_speed
-            ),
-            "a speed of sound > 0: SqrtGH needs fluid blocks with depth and gravity",
-        ));
+    let mut materials = Vec::with_capacity(scene.materials.len());
+    for (i, (m, &c0)) in scene
+        .materials
+        .iter()
+        .zip(&derived.sound_speeds)
+        .enumerate()
+    {
+        if c0 <= 0.0 || !c0.is_finite() {
+            return Err(SceneError::invalid(
+                format!("materials[{i}].sound_speed"),
+                format!("{:?} (c0 = {c0})", m.sound_speed),
+                "a speed of sound > 0: SqrtGH needs fluid blocks with depth and gravity",
+            ));
+        }
+        materials.push(Material {
+            name: m.name.clone(),
+            rest_density: m.density,
+            sound_speed: c0,
+            viscosity: m.viscosity,
+        });
     }
     let gravity = scene
         .gravity
@@ -170,8 +185,7 @@ pub fn build_dim<V: Vector>(
         dx,
         h: derived.h,
         kernel: scene.kernel,
-        rest_density: scene.fluid.density,
-        sound_speed: derived.sound_speed,
+        materials,
         gravity,
         time_step: scene.time_step,
         domain: Some((tank.min - pad, top)),
@@ -183,17 +197,25 @@ pub fn build_dim<V: Vector>(
     if let Some(dir) = &opts.run_dir {
         b.insert_resource(RunDirectory(dir.clone()));
     }
-    let mut boxes = Vec::with_capacity(scene.blocks.len());
+    b.set_seed(scene.seed);
+    let mut columns: Vec<Column> = Vec::with_capacity(scene.blocks.len());
     for block in &scene.blocks {
+        let material = material_index(scene, block);
         let seeds = block.seeds(dx, dim, scene.base())?;
-        b.add_fluid(seeds.into_iter().map(|(x, v)| ParticleInit {
+        b.add_block(seeds.into_iter().map(|x| ParticleInit {
             pos: V::from_slice(&x),
-            vel: V::from_slice(&v),
+            vel: V::ZERO,
+            material: material as u16,
         }));
-        boxes.push(block.bounds(dim, scene.base())?);
+        for model in block.initial() {
+            model.0.build(&mut b)?;
+        }
+        columns.push((
+            block.bounds(dim, scene.base())?,
+            scene.materials[material].density,
+        ));
     }
-    // Hydrostatic start when gravity points down the last axis: each particle is under the
-    // highest block that covers it horizontally (within 4h, so walls beside a block count).
+    // Hydrostatic start when gravity points down the last axis.
     let up = dim - 1;
     let down = (0..dim).all(|a| {
         if a == up {
@@ -203,16 +225,8 @@ pub fn build_dim<V: Vector>(
         }
     });
     if down {
-        let reach = 4.0 * derived.h;
-        b.set_hydrostatic_surface(move |x: V| {
-            boxes
-                .iter()
-                .filter(|(min, max)| {
-                    (0..up).all(|a| x.get(a) >= min[a] - reach && x.get(a) <= max[a] + reach)
-                })
-                .map(|(_, max)| max[up])
-                .reduce(f64::max)
-        });
+        let (reach, g) = (4.0 * derived.h, -gravity.get(up));
+        b.set_initial_pressure(move |x: V| hydrostatic_pressure(&columns, x, reach, g));
     }
     let mut entries: Vec<&ModelEntry> = vec![&scene.equation_of_state.0, &scene.density.0];
     let pressure = ModelEntry::new(PressureGradient);
@@ -227,4 +241,50 @@ pub fn build_dim<V: Vector>(
         entry.build(&mut b)?;
     }
     Ok(b.finish())
+}
+
+/// Index of the block's material in `scene.materials` (the scene must be valid).
+pub fn material_index(scene: &Scene, block: &Block) -> usize {
+    block.material().map_or(0, |name| {
+        scene
+            .materials
+            .iter()
+            .position(|m| m.name == name)
+            .expect("validated: every block names a known material")
+    })
+}
+
+/// A fluid block for the hydrostatic start: its bounds (min, max) and rest density.
+type Column = ((Vec<f64>, Vec<f64>), f64);
+
+/// The hydrostatic pressure at `x`, `P = g integral rho0(z) dz` over the fluid above it:
+/// the blocks (bounds and rest density) whose horizontal extent, widened by `reach` (so that
+/// walls beside a block count), covers `x`. Where blocks overlap the first one counts; below
+/// the lowest block (inside a wall) its density continues. `None` when no block covers `x`.
+fn hydrostatic_pressure<V: Vector>(columns: &[Column], x: V, reach: f64, g: f64) -> Option<f64> {
+    let up = V::DIM - 1;
+    let height = x.get(up);
+    let above: Vec<(f64, f64, f64)> = columns
+        .iter()
+        .filter(|((min, max), _)| {
+            (0..up).all(|a| x.get(a) >= min[a] - reach && x.get(a) <= max[a] + reach)
+        })
+        .map(|((min, max), rho0)| (min[up], max[up], *rho0))
+        .collect();
+    let lowest = above.iter().min_by(|a, b| a.0.total_cmp(&b.0)).copied()?;
+    let mut levels: Vec<f64> = above
+        .iter()
+        .flat_map(|(lo, hi, _)| [*lo, *hi])
+        .chain([height])
+        .filter(|z| *z >= height)
+        .collect();
+    levels.sort_by(f64::total_cmp);
+    let mut p = g * lowest.2 * (lowest.0 - height).max(0.0);
+    for w in levels.windows(2) {
+        let mid = 0.5 * (w[0] + w[1]);
+        if let Some((_, _, rho0)) = above.iter().find(|(lo, hi, _)| *lo <= mid && mid <= *hi) {
+            p += g * rho0 * (w[1] - w[0]);
+        }
+    }
+    Some(p)
 }

@@ -1,26 +1,34 @@
 //! Fluid blocks: their bounds and the particle positions that fill them.
 
 use crate::error::SceneError;
-use crate::schema::{Block, InitialVelocity};
+use crate::schema::Block;
+use crate::slots::InitialConditionModel;
 use std::path::{Path, PathBuf};
 
 /// Largest particle file read (bytes).
 pub const MAX_PARTICLE_FILE_BYTES: u64 = 1 << 30;
 
-/// A point and its initial velocity.
-pub type Seed = (Vec<f64>, Vec<f64>);
-
 /// Whether a lattice point belongs to a block.
 type Inside = Box<dyn Fn(&[f64]) -> bool>;
 
 impl Block {
-    /// The block's initial velocity, if set.
-    pub fn velocity(&self) -> Option<&InitialVelocity> {
+    /// The name of the block's material, if it names one.
+    pub fn material(&self) -> Option<&str> {
         match self {
-            Block::Box { velocity, .. }
-            | Block::Sphere { velocity, .. }
-            | Block::Cylinder { velocity, .. }
-            | Block::Particles { velocity, .. } => velocity.as_ref(),
+            Block::Box { material, .. }
+            | Block::Sphere { material, .. }
+            | Block::Cylinder { material, .. }
+            | Block::Particles { material, .. } => material.as_deref(),
+        }
+    }
+
+    /// The block's initial-condition models, in the order they apply.
+    pub fn initial(&self) -> &[InitialConditionModel] {
+        match self {
+            Block::Box { initial, .. }
+            | Block::Sphere { initial, .. }
+            | Block::Cylinder { initial, .. }
+            | Block::Particles { initial, .. } => initial,
         }
     }
 
@@ -60,11 +68,7 @@ impl Block {
     }
 
     /// The particles of the block on the lattice of spacing `dx` (or from its file).
-    pub fn seeds(&self, dx: f64, dim: usize, base: &Path) -> Result<Vec<Seed>, SceneError> {
-        let vel = |x: &[f64]| match self.velocity() {
-            Some(v) => v.at(x, dim),
-            None => vec![0.0; dim],
-        };
+    pub fn seeds(&self, dx: f64, dim: usize, base: &Path) -> Result<Vec<Vec<f64>>, SceneError> {
         let inside: Inside = match self {
             Block::Box { .. } => Box::new(|_| true),
             Block::Sphere { center, radius, .. } => {
@@ -91,14 +95,7 @@ impl Block {
                 })
             }
             Block::Particles { file, .. } => {
-                let pts = read_particle_file(&resolve(base, file), dim)?;
-                return Ok(pts
-                    .into_iter()
-                    .map(|p| {
-                        let v = vel(&p);
-                        (p, v)
-                    })
-                    .collect());
+                return read_particle_file(&resolve(base, file), dim);
             }
         };
         let (min, max) = self.bounds(dim, base)?;
@@ -116,8 +113,7 @@ impl Block {
                 x[a] = min[a] + (i as f64 + 0.5) * dx;
             }
             if inside(&x) {
-                let v = vel(&x);
-                out.push((x, v));
+                out.push(x);
             }
         }
         Ok(out)
@@ -133,11 +129,21 @@ fn resolve(base: &Path, file: &str) -> PathBuf {
     }
 }
 
-/// Reads `x,y(,z)` lines; a non-numeric first line is a header.
+/// Reads particle positions from a file of at most [`MAX_PARTICLE_FILE_BYTES`]: a PLY file
+/// (`.ply`, ASCII or binary: the `x`, `y` (and `z`) properties of its `vertex` element) or
+/// else CSV lines `x,y(,z)`, where a non-numeric first line is a header.
 pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, SceneError> {
     let field = format!("particle file {}", path.display());
+    let is_ply = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
+    let kind = if is_ply { "PLY" } else { "CSV" };
     let meta = std::fs::metadata(path).map_err(|e| {
-        SceneError::invalid(&field, "unreadable", format!("a readable CSV file ({e})"))
+        SceneError::invalid(
+            &field,
+            "unreadable",
+            format!("a readable {kind} file ({e})"),
+        )
     })?;
     if meta.len() > MAX_PARTICLE_FILE_BYTES {
         return Err(SceneError::invalid(
@@ -146,9 +152,67 @@ pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, Scen
             format!("at most {MAX_PARTICLE_FILE_BYTES} bytes"),
         ));
     }
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        SceneError::invalid(&field, "unreadable", format!("a UTF-8 CSV file ({e})"))
+    let out = if is_ply {
+        read_ply(path, dim, &field)?
+    } else {
+        read_csv(path, dim, &field)?
+    };
+    if out.is_empty() {
+        return Err(SceneError::invalid(
+            &field,
+            "no particles",
+            "at least one particle",
+        ));
+    }
+    Ok(out)
+}
+
+fn read_ply(path: &Path, dim: usize, field: &str) -> Result<Vec<Vec<f64>>, SceneError> {
+    use ply_rs_bw::parser::Parser;
+    use ply_rs_bw::ply::{DefaultElement, Property};
+    let mut file = std::fs::File::open(path).map_err(|e| {
+        SceneError::invalid(field, "unreadable", format!("a readable PLY file ({e})"))
     })?;
+    let ply = Parser::<DefaultElement>::new()
+        .read_ply(&mut file)
+        .map_err(|e| SceneError::invalid(field, "not a valid PLY file", format!("PLY ({e})")))?;
+    let axes = ["x", "y", "z"];
+    let Some(vertices) = ply.payload.get("vertex") else {
+        return Err(SceneError::invalid(
+            field,
+            "no `vertex` element",
+            "a PLY file with a `vertex` element",
+        ));
+    };
+    vertices
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            (0..dim)
+                .map(|a| {
+                    let x = match v.get(axes[a]) {
+                        Some(Property::Float(x)) => f64::from(*x),
+                        Some(Property::Double(x)) => *x,
+                        _ => f64::NAN,
+                    };
+                    if x.is_finite() {
+                        Ok(x)
+                    } else {
+                        Err(SceneError::invalid(
+                            format!("{field}, vertex {i}"),
+                            format!("{:?}", v.get(axes[a])),
+                            format!("a finite float or double property `{}`", axes[a]),
+                        ))
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn read_csv(path: &Path, dim: usize, field: &str) -> Result<Vec<Vec<f64>>, SceneError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SceneError::invalid(field, "unreadable", format!("a UTF-8 CSV file ({e})")))?;
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -169,13 +233,6 @@ pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, Scen
                 ));
             }
         }
-    }
-    if out.is_empty() {
-        return Err(SceneError::invalid(
-            &field,
-            "no particles",
-            "at least one line of coordinates",
-        ));
     }
     Ok(out)
 }

@@ -11,7 +11,7 @@
 //! let text = r#"(
 //!     dimension: 2,
 //!     resolution: (dx: 0.05),
-//!     fluid: (density: 1000.0, sound_speed: SqrtGH(20.0)),
+//!     materials: [(name: "water", density: 1000.0, sound_speed: SqrtGH(20.0))],
 //!     gravity: [0.0, -9.81],
 //!     tank: (min: [0.0, 0.0], max: [1.0, 1.0]),
 //!     blocks: [Box(min: [0.0, 0.0], max: [1.0, 0.5])],
@@ -43,10 +43,15 @@
 //!     dimension: 2,
 //!     resolution: Resolution { dx: 0.05, h_factor: 1.414 },
 //!     kernel: KernelKind::WendlandC2,
-//!     fluid: FluidMaterial { density: 1000.0, sound_speed: SoundSpeed::Fixed(20.0) },
+//!     materials: vec![MaterialSpec {
+//!         name: "water".into(), density: 1000.0, sound_speed: SoundSpeed::Fixed(20.0),
+//!         viscosity: None,
+//!     }],
 //!     gravity: Some(vec![0.0, -9.81]),
 //!     tank: TankSpec { min: vec![0.0, 0.0], max: vec![1.0, 1.0], open_top: true },
-//!     blocks: vec![Block::Box { min: vec![0.0, 0.0], max: vec![1.0, 0.5], velocity: None }],
+//!     blocks: vec![Block::Box {
+//!         min: vec![0.0, 0.0], max: vec![1.0, 0.5], material: None, initial: vec![],
+//!     }],
 //!     walls: vec![],
 //!     density: ContinuityDensity::default().into(),
 //!     equation_of_state: Tait::default().into(),
@@ -59,6 +64,7 @@
 //!     output: OutputSettings::default(),
 //!     probes: vec![],
 //!     outputs: vec![],
+//!     seed: 0,
 //!     base_dir: None,
 //! };
 //! let mut sim = build_dim::<DVec2>(&scene, &BuildOptions::default()).unwrap();

@@ -16,8 +16,8 @@ pub struct Scene {
     /// Smoothing kernel.
     #[serde(default)]
     pub kernel: KernelKind,
-    /// The fluid's material.
-    pub fluid: FluidMaterial,
+    /// Fluid materials, at least one; blocks name theirs, and walls are made of the first.
+    pub materials: Vec<MaterialSpec>,
     /// Gravitational acceleration (m/s^2), one component per dimension.
     #[serde(default)]
     pub gravity: Option<Vec<f64>>,
@@ -58,6 +58,9 @@ pub struct Scene {
     /// Output writers.
     #[serde(default)]
     pub outputs: Vec<OutputModel>,
+    /// Seed of every random number drawn while building (by `Jitter`, say); default 0.
+    #[serde(default)]
+    pub seed: u64,
     /// Folder that relative file names in the scene are taken from (the scene file's
     /// folder when read from a file; the working directory when `None`).
     #[serde(skip)]
@@ -95,14 +98,20 @@ fn default_h_factor() -> f64 {
 /// Accepted range of `resolution.h_factor`.
 pub const H_FACTOR_RANGE: (f64, f64) = (1.0, 3.0);
 
-/// The fluid's material.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// A fluid material.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FluidMaterial {
+pub struct MaterialSpec {
+    /// Name blocks refer to it by.
+    pub name: String,
     /// Rest density `rho0` (kg/m^3).
     pub density: f64,
     /// Reference speed of sound.
     pub sound_speed: SoundSpeed,
+    /// Kinematic viscosity `nu` (m^2/s) for the `Laminar` viscosity model; that model's
+    /// `nu` when not set.
+    #[serde(default)]
+    pub viscosity: Option<f64>,
 }
 
 /// The speed of sound `c0`.
@@ -133,7 +142,7 @@ fn default_true() -> bool {
 }
 
 /// A region filled with fluid particles.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub enum Block {
     /// An axis-aligned box, filled on the lattice `min + (i + 1/2) dx`.
     Box {
@@ -141,9 +150,12 @@ pub enum Block {
         min: Vec<f64>,
         /// Upper corner (m).
         max: Vec<f64>,
-        /// Initial velocity; zero by default.
+        /// Name of the block's material; the first material by default.
         #[serde(default)]
-        velocity: Option<InitialVelocity>,
+        material: Option<String>,
+        /// Initial-condition models applied in order; none (the fluid at rest) by default.
+        #[serde(default)]
+        initial: Vec<InitialConditionModel>,
     },
     /// A circle (2D) or sphere (3D): the lattice points of its bounding box inside it.
     Sphere {
@@ -151,9 +163,12 @@ pub enum Block {
         center: Vec<f64>,
         /// Radius (m).
         radius: f64,
-        /// Initial velocity; zero by default.
+        /// Name of the block's material; the first material by default.
         #[serde(default)]
-        velocity: Option<InitialVelocity>,
+        material: Option<String>,
+        /// Initial-condition models applied in order.
+        #[serde(default)]
+        initial: Vec<InitialConditionModel>,
     },
     /// An upright cylinder (3D only; its axis is the last axis).
     Cylinder {
@@ -163,52 +178,26 @@ pub enum Block {
         radius: f64,
         /// Height (m).
         height: f64,
-        /// Initial velocity; zero by default.
+        /// Name of the block's material; the first material by default.
         #[serde(default)]
-        velocity: Option<InitialVelocity>,
+        material: Option<String>,
+        /// Initial-condition models applied in order.
+        #[serde(default)]
+        initial: Vec<InitialConditionModel>,
     },
-    /// Particles at the positions listed in a CSV file: one particle per line, `x,y` or
-    /// `x,y,z` (a first line that is not numbers is a header); relative paths are taken from
-    /// the scene file's folder.
+    /// Particles at the positions in a file: a PLY file (`.ply`, the `x`, `y`, `z` of its
+    /// vertices) or CSV, one particle per line, `x,y` or `x,y,z` (a first line that is not
+    /// numbers is a header); relative paths are taken from the scene file's folder.
     Particles {
         /// The file.
         file: String,
-        /// Initial velocity; zero by default.
+        /// Name of the block's material; the first material by default.
         #[serde(default)]
-        velocity: Option<InitialVelocity>,
+        material: Option<String>,
+        /// Initial-condition models applied in order.
+        #[serde(default)]
+        initial: Vec<InitialConditionModel>,
     },
-}
-
-/// The initial velocity of a block's particles.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum InitialVelocity {
-    /// The same velocity (m/s) for every particle.
-    Uniform(Vec<f64>),
-    /// The Taylor-Green vortex (Taylor & Green 1937): with `k = 2 pi / length`,
-    /// `u = u0 sin(k x) cos(k y)`, `v = -u0 cos(k x) sin(k y)` (and `w = 0` in 3D);
-    /// divergence-free, periodic with period `length`.
-    TaylorGreen {
-        /// Peak speed (m/s).
-        u0: f64,
-        /// Period (m).
-        length: f64,
-    },
-}
-
-impl InitialVelocity {
-    /// The velocity at `x`, with `dim` components.
-    pub fn at(&self, x: &[f64], dim: usize) -> Vec<f64> {
-        match self {
-            InitialVelocity::Uniform(v) => v.clone(),
-            InitialVelocity::TaylorGreen { u0, length } => {
-                let k = 2.0 * std::f64::consts::PI / length;
-                let mut v = vec![0.0; dim];
-                v[0] = u0 * (k * x[0]).sin() * (k * x[1]).cos();
-                v[1] = -u0 * (k * x[0]).cos() * (k * x[1]).sin();
-                v
-            }
-        }
-    }
 }
 
 /// A solid the walls are built from (besides the tank).
@@ -228,7 +217,7 @@ pub enum WallSolid {
         /// Normal pointing into the fluid (normalised when read).
         normal: Vec<f64>,
     },
-    /// Wall particles at the positions of a CSV file (as for fluid `Particles` blocks).
+    /// Wall particles at the positions of a CSV or PLY file (as for fluid `Particles` blocks).
     Particles {
         /// The file, relative to the scene file.
         file: String,

@@ -171,3 +171,9 @@ slot_type!(
     OutputModel,
     Slot::Output
 );
+slot_type!(
+    /// An initial condition of a block (`Uniform([1.0, 0.0])`, `TaylorGreen(u0: 1.0, length: 1.0)`,
+    /// `Jitter(amplitude: 0.05)`).
+    InitialConditionModel,
+    Slot::InitialCondition
+);

@@ -41,7 +41,7 @@ fn ordered_box(prefix: &str, min: &[f64], max: &[f64], dim: usize) -> Result<(),
     Ok(())
 }
 
-fn model(prefix: String, entry: &ModelEntry) -> Result<(), SceneError> {
+fn model_check(prefix: String, entry: &ModelEntry) -> Result<(), SceneError> {
     entry.validate().map_err(|e| SceneError::from((prefix, e)))
 }
 
@@ -61,23 +61,60 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             format!("{lo} <= h_factor <= {hi}"),
         ));
     }
-    positive("fluid.density", scene.fluid.density)?;
-    match scene.fluid.sound_speed {
-        SoundSpeed::Fixed(c) => positive("fluid.sound_speed", c)?,
-        SoundSpeed::SqrtGH(k) => {
-            if !(1.0..=1000.0).contains(&k) {
+    if scene.materials.is_empty() || scene.materials.len() > usize::from(u16::MAX) {
+        return Err(SceneError::invalid(
+            "materials",
+            format!("{} materials", scene.materials.len()),
+            "between 1 and 65535 materials",
+        ));
+    }
+    let laminar = scene
+        .viscosity
+        .as_ref()
+        .is_some_and(|v| v.0.get::<LaminarViscosity>().is_some());
+    for (i, m) in scene.materials.iter().enumerate() {
+        let at = |f: &str| format!("materials[{i}].{f}");
+        if let Some(j) = scene.materials[..i].iter().position(|o| o.name == m.name) {
+            return Err(SceneError::invalid(
+                at("name"),
+                format!("{:?}", m.name),
+                format!("a name no other material has (materials[{j}] has it)"),
+            ));
+        }
+        positive(&at("density"), m.density)?;
+        match m.sound_speed {
+            SoundSpeed::Fixed(c) => positive(&at("sound_speed"), c)?,
+            SoundSpeed::SqrtGH(k) => {
+                if !(1.0..=1000.0).contains(&k) {
+                    return Err(SceneError::invalid(
+                        at("sound_speed.SqrtGH"),
+                        k,
+                        "1 <= k <= 1000",
+                    ));
+                }
+                let g = scene.gravity.as_deref().unwrap_or(&[]);
+                if g.iter().all(|x| *x == 0.0) {
+                    return Err(SceneError::invalid(
+                        at("sound_speed"),
+                        format!("SqrtGH({k})"),
+                        "a nonzero `gravity`, or `Fixed(c0)`",
+                    ));
+                }
+            }
+        }
+        if let Some(nu) = m.viscosity {
+            if !(nu.is_finite() && nu >= 0.0) {
                 return Err(SceneError::invalid(
-                    "fluid.sound_speed.SqrtGH",
-                    k,
-                    "1 <= k <= 1000",
+                    at("viscosity"),
+                    nu,
+                    "a finite kinematic viscosity >= 0 (m^2/s)",
                 ));
             }
-            let g = scene.gravity.as_deref().unwrap_or(&[]);
-            if g.iter().all(|x| *x == 0.0) {
+            if !laminar {
                 return Err(SceneError::invalid(
-                    "fluid.sound_speed",
-                    format!("SqrtGH({k})"),
-                    "a nonzero `gravity`, or `Fixed(c0)`",
+                    at("viscosity"),
+                    nu,
+                    "no viscosity here, or `viscosity: Laminar(...)` in the scene: only the Laminar model uses a material's viscosity",
                 ));
             }
         }
@@ -88,19 +125,22 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     ordered_box("tank", &scene.tank.min, &scene.tank.max, dim)?;
     for (i, block) in scene.blocks.iter().enumerate() {
         let at = |f: &str| format!("blocks[{i}].{f}");
-        match block.velocity() {
-            Some(InitialVelocity::Uniform(v)) => finite_vec(&at("velocity.Uniform"), v, dim)?,
-            Some(InitialVelocity::TaylorGreen { u0, length }) => {
-                if !u0.is_finite() {
-                    return Err(SceneError::invalid(
-                        at("velocity.TaylorGreen.u0"),
-                        u0,
-                        "a finite speed",
-                    ));
-                }
-                positive(&at("velocity.TaylorGreen.length"), *length)?;
+        if let Some(name) = block.material()
+            && !scene.materials.iter().any(|m| m.name == name)
+        {
+            let names: Vec<&str> = scene.materials.iter().map(|m| m.name.as_str()).collect();
+            return Err(SceneError::invalid(
+                at("material"),
+                format!("{name:?}"),
+                format!("one of the scene's materials: {}", names.join(", ")),
+            ));
+        }
+        for (k, model) in block.initial().iter().enumerate() {
+            let prefix = format!("blocks[{i}].initial[{k}]");
+            if let Some(v) = model.0.get::<UniformVelocity>() {
+                finite_vec(&format!("{prefix}.Uniform"), &v.0, dim)?;
             }
-            None => {}
+            model_check(prefix, &model.0)?;
         }
         match block {
             Block::Box { min, max, .. } => ordered_box(&format!("blocks[{i}]"), min, max, dim)?,
@@ -215,20 +255,20 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         }
         TimeStepControl::Fixed { dt } => positive("time_step.Fixed.dt", dt)?,
     }
-    model("density".into(), &scene.density.0)?;
-    model("equation_of_state".into(), &scene.equation_of_state.0)?;
+    model_check("density".into(), &scene.density.0)?;
+    model_check("equation_of_state".into(), &scene.equation_of_state.0)?;
     if let Some(v) = &scene.viscosity {
-        model("viscosity".into(), &v.0)?;
+        model_check("viscosity".into(), &v.0)?;
     }
     for (i, f) in scene.forces.iter().enumerate() {
-        model(format!("forces[{i}]"), &f.0)?;
+        model_check(format!("forces[{i}]"), &f.0)?;
     }
     for (i, b) in scene.boundaries.iter().enumerate() {
-        model(format!("boundaries[{i}]"), &b.0)?;
+        model_check(format!("boundaries[{i}]"), &b.0)?;
     }
-    model("integrator".into(), &scene.integrator.0)?;
+    model_check("integrator".into(), &scene.integrator.0)?;
     for (i, p) in scene.probes.iter().enumerate() {
-        model(format!("probes[{i}]"), &p.0)?;
+        model_check(format!("probes[{i}]"), &p.0)?;
         if let Some(probe) = p.0.get::<PointPressureProbe>() {
             let inside = probe.at.len() == dim
                 && (0..dim)
@@ -246,7 +286,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         }
     }
     for (i, o) in scene.outputs.iter().enumerate() {
-        model(format!("outputs[{i}]"), &o.0)?;
+        model_check(format!("outputs[{i}]"), &o.0)?;
     }
     Ok(())
 }

@@ -7,10 +7,10 @@ use std::path::Path;
 const TEXT: &str = r#"(
     dimension: 2,
     resolution: (dx: 0.05),
-    fluid: (density: 1000.0, sound_speed: Fixed(30.0)),
+    materials: [(name: "water", density: 1000.0, sound_speed: Fixed(30.0))],
     gravity: [0.0, -9.81],
     tank: (min: [0.0, 0.0], max: [1.0, 1.0]),
-    blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: Uniform([1.0, 0.0]))],
+    blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], initial: [Uniform([1.0, 0.0])])],
     density: Summation,
     viscosity: Laminar(nu: 1e-3),
     boundaries: [DynamicParticles()],
@@ -75,7 +75,7 @@ fn overrides_reach_nested_fields_models_and_lists() {
             .get::<sph_core::forces::LaminarViscosity>()
             .unwrap()
             .nu,
-        0.002
+        Some(0.002)
     );
     let Block::Box { max, .. } = &s.blocks[0] else {
         panic!("a box")
@@ -100,7 +100,11 @@ fn bad_overrides_say_what_is_valid() {
         "{}",
         err("blocks.3.max=[1,1]")
     );
-    assert!(err("fluid.colour=1").contains("valid fields: density, sound_speed"));
+    let e = err("materials.0.colour=1");
+    assert!(
+        e.contains("valid fields: density, name, sound_speed, viscosity"),
+        "{e}"
+    );
     assert!(
         err("integrator=Verlet").contains("known integrator models: Euler, Leapfrog, Symplectic")
     );
@@ -130,7 +134,7 @@ fn models_from_code_must_match_their_slot() {
 
 fn with_block(block: &str, dim3: bool) -> String {
     let text = TEXT.replace(
-        "blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], velocity: Uniform([1.0, 0.0]))]",
+        "blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.5], initial: [Uniform([1.0, 0.0])])]",
         &format!("blocks: [{block}]"),
     );
     if dim3 {
@@ -201,19 +205,47 @@ fn spheres_cylinders_and_particle_files_fill_with_particles() {
     );
 }
 
+/// A fluid particle's position, velocity, mass and material component.
+type State = ([f64; 2], [f64; 2], f64, Option<u16>);
+
+/// The fluid particles of a built 2D scene, by id.
+fn fluid_state(scene: &Scene) -> Vec<State> {
+    use sph_core::prelude::*;
+    let mut sim = build_dim::<glam::DVec2>(scene, &BuildOptions::default()).unwrap();
+    let world = sim.world_mut();
+    let mut q = world.query_filtered::<(
+        &ParticleId,
+        &Position<glam::DVec2>,
+        &Velocity<glam::DVec2>,
+        &Mass,
+        Option<&MaterialId>,
+    ), bevy_ecs::query::With<Fluid>>();
+    let mut out: Vec<_> = q
+        .iter(world)
+        .map(|(id, x, v, m, mat)| {
+            (
+                id.0,
+                (x.0.to_array(), v.0.to_array(), m.0, mat.map(|m| m.0)),
+            )
+        })
+        .collect();
+    out.sort_by_key(|(id, _)| *id);
+    out.into_iter().map(|(_, s)| s).collect()
+}
+
 #[test]
-fn a_taylor_green_block_starts_on_the_vortex() {
+fn initial_condition_models_set_each_blocks_velocity_in_order() {
     let text = with_block(
-        "Box(min: [0.0, 0.0], max: [1.0, 1.0], velocity: TaylorGreen(u0: 2.0, length: 1.0))",
+        "Box(min: [0.0, 0.0], max: [1.0, 1.0], initial: [Uniform([5.0, 5.0]), TaylorGreen(u0: 2.0, length: 1.0)])",
         false,
     );
     let scene = parse(&text).unwrap();
     validate(&scene).unwrap();
-    let seeds = scene.blocks[0].seeds(0.05, 2, scene.base()).unwrap();
-    assert_eq!(seeds.len(), 400);
+    let state = fluid_state(&scene);
+    assert_eq!(state.len(), 400);
     let k = 2.0 * std::f64::consts::PI;
     let (mut px, mut py) = (0.0, 0.0);
-    for (x, v) in &seeds {
+    for (x, v, ..) in &state {
         assert!((v[0] - 2.0 * (k * x[0]).sin() * (k * x[1]).cos()).abs() < 1e-12);
         assert!((v[1] + 2.0 * (k * x[0]).cos() * (k * x[1]).sin()).abs() < 1e-12);
         px += v[0];
@@ -222,10 +254,178 @@ fn a_taylor_green_block_starts_on_the_vortex() {
     // Whole periods: no net momentum.
     assert!(px.abs() < 1e-9 && py.abs() < 1e-9);
     let bad = parse(&text.replace("length: 1.0", "length: 0.0")).unwrap();
+    let e = validate(&bad).unwrap_err().to_string();
+    assert!(e.contains("blocks[0].initial[1].length = 0"), "{e}");
+
+    let uniform = parse(&with_block(
+        "Box(min: [0.0, 0.0], max: [0.5, 0.5], initial: [Uniform([1.5, -0.5])])",
+        false,
+    ))
+    .unwrap();
     assert!(
-        validate(&bad)
-            .unwrap_err()
-            .to_string()
-            .contains("blocks[0].velocity.TaylorGreen.length = 0")
+        fluid_state(&uniform)
+            .iter()
+            .all(|(_, v, ..)| *v == [1.5, -0.5])
     );
+    let three = parse(&with_block(
+        "Box(min: [0.0, 0.0], max: [0.5, 0.5], initial: [Uniform([1.0, 0.0, 0.0])])",
+        false,
+    ))
+    .unwrap();
+    let e = validate(&three).unwrap_err().to_string();
+    assert!(
+        e.contains("blocks[0].initial[0].Uniform") && e.contains("2 finite"),
+        "{e}"
+    );
+    let unknown = parse(&with_block(
+        "Box(min: [0.0, 0.0], max: [0.5, 0.5], initial: [Vortex(u0: 1.0)])",
+        false,
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        unknown.contains("known initial-condition models: Jitter, TaylorGreen, Uniform"),
+        "{unknown}"
+    );
+}
+
+#[test]
+fn jitter_draws_from_the_scene_seed() {
+    let text = with_block(
+        "Box(min: [0.0, 0.0], max: [0.5, 0.5], initial: [Jitter(amplitude: 0.2)])",
+        false,
+    );
+    let lattice =
+        fluid_state(&parse(&with_block("Box(min: [0.0, 0.0], max: [0.5, 0.5])", false)).unwrap());
+    let a = fluid_state(&parse(&text).unwrap());
+    let again = fluid_state(&parse(&text).unwrap());
+    let seeded = text.replace("end_time: 0.01,", "end_time: 0.01, seed: 7,");
+    let other = fluid_state(&parse(&seeded).unwrap());
+    assert_eq!(a, again, "same seed, same particles");
+    assert_ne!(a, other, "another seed, other particles");
+    let mut largest: f64 = 0.0;
+    for (p, q) in lattice.iter().zip(&a) {
+        for axis in 0..2 {
+            let d = (p.0[axis] - q.0[axis]).abs();
+            assert!(d <= 0.2 * 0.05 + 1e-15, "moved {d}");
+            largest = largest.max(d);
+        }
+    }
+    assert!(largest > 0.15 * 0.05, "largest displacement {largest}");
+    let bad = parse(&text.replace("0.2)", "0.3)")).unwrap();
+    let e = validate(&bad).unwrap_err().to_string();
+    assert!(
+        e.contains("blocks[0].initial[0].amplitude = 0.3") && e.contains("0.25"),
+        "{e}"
+    );
+}
+
+const TWO_MATERIALS: &str = r#"materials: [
+        (name: "water", density: 1000.0, sound_speed: Fixed(30.0)),
+        (name: "brine", density: 1200.0, sound_speed: Fixed(25.0), viscosity: 2e-3),
+    ]"#;
+
+#[test]
+fn blocks_name_their_material() {
+    let text = with_block(
+        r#"Box(min: [0.0, 0.0], max: [0.5, 0.25], material: "brine"), Box(min: [0.0, 0.25], max: [0.5, 0.5])"#,
+        false,
+    )
+    .replace(
+        r#"materials: [(name: "water", density: 1000.0, sound_speed: Fixed(30.0))]"#,
+        TWO_MATERIALS,
+    );
+    let scene = parse(&text).unwrap();
+    validate(&scene).unwrap();
+    let state = fluid_state(&scene);
+    assert_eq!(state.len(), 100);
+    let area = 0.05 * 0.05;
+    for (x, _, m, mat) in &state {
+        let (rho0, id) = if x[1] < 0.25 {
+            (1200.0, 1)
+        } else {
+            (1000.0, 0)
+        };
+        assert!((m - rho0 * area).abs() < 1e-12, "mass {m} at {x:?}");
+        assert_eq!(*mat, Some(id));
+    }
+    // One material: no material component at all.
+    let single =
+        fluid_state(&parse(&with_block("Box(min: [0.0, 0.0], max: [0.5, 0.5])", false)).unwrap());
+    assert!(single.iter().all(|s| s.3.is_none()));
+
+    let e = validate(&parse(&text.replace(r#""brine")"#, r#""oil")"#)).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("blocks[0].material")
+            && e.contains("one of the scene's materials: water, brine"),
+        "{e}"
+    );
+    let e = validate(&parse(&text.replace(r#"name: "brine""#, r#"name: "water""#)).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("materials[1].name") && e.contains("materials[0] has it"),
+        "{e}"
+    );
+    let e = validate(&parse(&text.replace("viscosity: Laminar(nu: 1e-3),", "")).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("materials[1].viscosity") && e.contains("Laminar"),
+        "{e}"
+    );
+}
+
+#[test]
+fn particle_blocks_read_ascii_and_binary_ply() {
+    let dir = std::env::temp_dir().join(format!("sph-scene-ply-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let header = |format: &str, ty: &str| {
+        format!(
+            "ply\nformat {format} 1.0\nelement vertex 3\nproperty {ty} x\nproperty {ty} y\nproperty {ty} z\nend_header\n"
+        )
+    };
+    let pts = [[0.1, 0.1, 0.0], [0.2, 0.1, 0.0], [0.3, 0.15, 0.0]];
+    let mut ascii = header("ascii", "float");
+    for p in pts {
+        ascii += &format!("{} {} {}\n", p[0], p[1], p[2]);
+    }
+    std::fs::write(dir.join("a.ply"), ascii).unwrap();
+    let mut binary = header("binary_little_endian", "double").into_bytes();
+    for p in pts {
+        for x in p {
+            binary.extend_from_slice(&f64::to_le_bytes(x));
+        }
+    }
+    std::fs::write(dir.join("b.ply"), binary).unwrap();
+    let registry = Registry::with_builtins();
+    for file in ["a.ply", "b.ply"] {
+        let path = dir.join("s.ron");
+        std::fs::write(
+            &path,
+            with_block(&format!("Particles(file: \"{file}\")"), false),
+        )
+        .unwrap();
+        let scene = load(&path, &registry, &[]).unwrap();
+        let got: Vec<[f64; 2]> = fluid_state(&scene).iter().map(|s| s.0).collect();
+        for (g, p) in got.iter().zip(&pts) {
+            assert!(
+                (g[0] - p[0]).abs() < 1e-7 && (g[1] - p[1]).abs() < 1e-7,
+                "{file}: {g:?}"
+            );
+        }
+        assert_eq!(got.len(), 3, "{file}");
+    }
+    std::fs::write(
+        dir.join("a.ply"),
+        "ply\nformat ascii 1.0\nelement vertex 2\nend_header\n1 2\n",
+    )
+    .unwrap();
+    let path = dir.join("s.ron");
+    std::fs::write(&path, with_block("Particles(file: \"a.ply\")", false)).unwrap();
+    let e = load(&path, &registry, &[]).unwrap_err().to_string();
+    assert!(e.contains("a.ply") && e.contains("PLY"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -119,10 +119,7 @@ fn lattice_in<V: Vector>(
             x.set(a, origin.get(a) + (*i as f64 + 0.5) * dx);
         }
         if keep(x) {
-            out.push(ParticleInit {
-                pos: x,
-                vel: V::ZERO,
-            });
+            out.push(ParticleInit::new(x, V::ZERO));
         }
         let mut a = 0;
         loop {
@@ -162,10 +159,7 @@ pub fn shape_walls<V: Vector>(
         }
         WallShape::Points(points) => points
             .iter()
-            .map(|p| ParticleInit {
-                pos: *p,
-                vel: V::ZERO,
-            })
+            .map(|p| ParticleInit::new(*p, V::ZERO))
             .collect(),
     })
 }

@@ -7,9 +7,13 @@
 //! - Fourtakas et al. 2019 (Comput. Fluids 190, 346): only the dynamic part diffuses,
 //!   `psi_ab = (rho_a - rho_b) - rho_ab^H` with the hydrostatic difference
 //!   `rho_ab^H = rho0 ((1 + rho0 g . r_ab / B)^(1/gamma) - 1)` of the Tait equation.
+//!
+//! With several materials the rate is `rho_a sum_b (m_b / rho_b) v_ab . grad_a W_ab`
+//! (Colagrossi & Landrini 2003, eq. 2.4) and diffusion acts only within a material, with that
+//! material's `rho0`, `c0` and `B` (see [`crate::material`]).
 
 use crate::builder::{FluidProperties, Gravity, SimBuilder};
-use crate::eos::TaitEos;
+use crate::eos::TaitTable;
 use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
@@ -59,21 +63,39 @@ impl Model for ContinuityDensity {
         }
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        let tait = b.world_mut().get_resource::<TaitEos>().copied();
-        let hydro = match (self.diffusion, tait) {
+        let tait = b.world_mut().get_resource::<TaitTable>().cloned();
+        let materials = b.config().materials.clone();
+        let per_material = match (self.diffusion, tait) {
             (DensityDiffusion::Fourtakas { .. }, None) => {
                 return Err(BuildError::Requires {
                     model: "Continuity with Fourtakas diffusion".into(),
                     needs: "the Tait equation of state".into(),
                 });
             }
-            (_, Some(t)) => (t.b, t.gamma),
-            (_, None) => (1.0, 1.0),
+            (_, Some(t)) => {
+                t.0.iter()
+                    .zip(&materials)
+                    .map(|(t, m)| DiffusionConstants {
+                        rho0: m.rest_density,
+                        c0: m.sound_speed,
+                        hydro: m.rest_density / t.b,
+                        inv_gamma: 1.0 / t.gamma,
+                    })
+                    .collect()
+            }
+            (_, None) => materials
+                .iter()
+                .map(|m| DiffusionConstants {
+                    rho0: m.rest_density,
+                    c0: m.sound_speed,
+                    hydro: 0.0,
+                    inv_gamma: 1.0,
+                })
+                .collect(),
         };
         b.insert_resource(ContinuityConfig {
             diffusion: self.diffusion,
-            tait_b: hydro.0,
-            gamma: hydro.1,
+            per_material,
         });
         b.use_density_rate();
         b.add_systems(SphSet::Density, continuity::<V>);
@@ -82,14 +104,26 @@ impl Model for ContinuityDensity {
 }
 
 /// Resolved parameters of [`continuity`].
-#[derive(Resource, Clone, Copy, Debug)]
+#[derive(Resource, Clone, Debug)]
 pub struct ContinuityConfig {
     /// Diffusion term.
     pub diffusion: DensityDiffusion,
-    /// Tait stiffness `B` (for the Fourtakas hydrostatic part).
-    pub tait_b: f64,
-    /// Tait exponent.
-    pub gamma: f64,
+    /// Constants of the diffusion term, per material (in the order of
+    /// [`Materials`](crate::material::Materials)).
+    pub per_material: Vec<DiffusionConstants>,
+}
+
+/// The constants density diffusion needs for one material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiffusionConstants {
+    /// Rest density `rho0`.
+    pub rho0: f64,
+    /// Speed of sound `c0`.
+    pub c0: f64,
+    /// `rho0 / B` of the Tait equation (0 without it).
+    pub hydro: f64,
+    /// `1 / gamma` of the Tait equation.
+    pub inv_gamma: f64,
 }
 
 /// Density rate of every particle from the continuity equation plus diffusion.
@@ -102,17 +136,17 @@ pub fn continuity<V: Vector>(
 ) {
     let p = &mut *parts;
     let (pos, vel, mass, rho, nf) = (&p.pos, &p.vel, &p.mass, &p.rho, p.n_fluid);
+    let material = &p.material;
+    let several = !material.is_empty();
     let h = props.h;
     let eta2 = 0.01 * h * h;
-    let rho0 = props.rest_density;
     let (delta, fourtakas) = match cfg.diffusion {
         DensityDiffusion::None => (0.0, false),
         DensityDiffusion::MolteniColagrossi { delta } => (delta, false),
         DensityDiffusion::Fourtakas { delta } => (delta, true),
     };
     let diffuse = delta > 0.0;
-    let coef = delta * h * props.sound_speed;
-    let (g, inv_gamma, hydro) = (gravity.0, 1.0 / cfg.gamma, rho0 / cfg.tait_b);
+    let g = gravity.0;
     p.drho
         .par_iter_mut()
         .enumerate()
@@ -120,20 +154,24 @@ pub fn continuity<V: Vector>(
         .for_each(|(a, out)| {
             let (va, rho_a) = (vel[a], rho[a]);
             let fluid_a = a < nf;
+            let m_a = if several { material[a] } else { 0 };
+            let k = cfg.per_material[usize::from(m_a)];
             let (mut d, mut diff) = (0.0, 0.0);
             list.for_each(pos, a, |b, r_ab, f| {
-                d += mass[b] * f * (va - vel[b]).dot(r_ab);
-                if diffuse && fluid_a && b < nf {
+                let rate = mass[b] * f * (va - vel[b]).dot(r_ab);
+                d += if several { rate / rho[b] } else { rate };
+                if diffuse && fluid_a && b < nf && (!several || material[b] == m_a) {
                     let mut psi = rho_a - rho[b];
                     if fourtakas {
-                        psi -= rho0 * (pow_1p(hydro * g.dot(r_ab), inv_gamma) - 1.0);
+                        psi -= k.rho0 * (pow_1p(k.hydro * g.dot(r_ab), k.inv_gamma) - 1.0);
                     }
                     // r dW/dr = F r^2.
                     let r2 = r_ab.length_squared();
                     diff += 2.0 * psi * f * r2 / (r2 + eta2) * mass[b] / rho[b];
                 }
             });
-            *out = d + coef * diff;
+            let d = if several { rho_a * d } else { d };
+            *out = d + delta * h * k.c0 * diff;
         });
 }
 

@@ -1,4 +1,6 @@
 //! Summation density `rho_a = sum_b m_b W_ab` (Monaghan 1992, eq. 2.1), self term included.
+//! With several materials the particle-counting form `rho_a = m_a sum_b W_ab` (Hu & Adams
+//! 2006, eq. 4), which keeps a density jump sharp; for equal masses both are the same.
 
 use crate::builder::SimBuilder;
 use crate::kernel::{Kernel, KernelShape};
@@ -34,13 +36,20 @@ pub fn summation_density<V: Vector, K: KernelShape>(
     let p = &mut *parts;
     let (pos, mass) = (&p.pos, &p.mass);
     let w0 = kernel.w(0.0);
+    let counting = p.several_materials;
     p.rho
         .par_iter_mut()
         .enumerate()
         .with_min_len(256)
         .for_each(|(a, rho_a)| {
-            let mut s = mass[a] * w0;
-            grid.for_each_neighbour(pos, a, |b, _, r2| s += mass[b] * kernel.w(r2.sqrt()));
-            *rho_a = s;
+            *rho_a = if counting {
+                let mut s = w0;
+                grid.for_each_neighbour(pos, a, |_, _, r2| s += kernel.w(r2.sqrt()));
+                mass[a] * s
+            } else {
+                let mut s = mass[a] * w0;
+                grid.for_each_neighbour(pos, a, |b, _, r2| s += mass[b] * kernel.w(r2.sqrt()));
+                s
+            };
         });
 }

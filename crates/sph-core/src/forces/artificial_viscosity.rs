@@ -1,9 +1,11 @@
 //! Monaghan artificial viscosity (Monaghan 1992, eq. 4.1):
 //! `dv_a/dt -= sum_b m_b Pi_ab grad_a W_ab`, with, for approaching pairs (`v_ab . r_ab < 0`),
 //! `Pi_ab = (-alpha c0 mu_ab + beta mu_ab^2) / rho_ab`, `mu_ab = h v_ab . r_ab / (r_ab^2 + 0.01 h^2)`,
-//! `rho_ab = (rho_a + rho_b) / 2`; zero for receding pairs.
+//! `rho_ab = (rho_a + rho_b) / 2`; zero for receding pairs. With several materials `c0` is
+//! the pair's mean `(c_a + c_b) / 2`.
 
 use crate::builder::{FluidProperties, SimBuilder};
+use crate::material::Materials;
 use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
@@ -44,12 +46,22 @@ pub fn artificial_viscosity<V: Vector>(
     list: Res<NeighbourList>,
     visc: Res<ArtificialViscosity>,
     props: Res<FluidProperties>,
+    materials: Res<Materials>,
 ) {
     let p = &mut *parts;
-    let (pos, vel, mass, rho) = (&p.pos, &p.vel, &p.mass, &p.rho);
+    let (pos, vel, mass, rho, material) = (&p.pos, &p.vel, &p.mass, &p.rho, &p.material);
     let h = props.h;
     let eta2 = 0.01 * h * h;
-    let (alpha_c, beta) = (visc.alpha * props.sound_speed, visc.beta);
+    let beta = visc.beta;
+    let several = !material.is_empty();
+    let alpha_c_of = |a: usize, b: usize| {
+        if several {
+            let c = |i: usize| materials.0[usize::from(material[i])].sound_speed;
+            visc.alpha * 0.5 * (c(a) + c(b))
+        } else {
+            visc.alpha * props.sound_speed
+        }
+    };
     p.acc
         .par_iter_mut()
         .enumerate()
@@ -60,7 +72,7 @@ pub fn artificial_viscosity<V: Vector>(
                 let vr = (vel[a] - vel[b]).dot(r_ab);
                 if vr < 0.0 {
                     let mu = h * vr / (r_ab.length_squared() + eta2);
-                    let pi = (-alpha_c * mu + beta * mu * mu) / (0.5 * (rho[a] + rho[b]));
+                    let pi = (-alpha_c_of(a, b) * mu + beta * mu * mu) / (0.5 * (rho[a] + rho[b]));
                     s -= r_ab * (f * mass[b] * pi);
                 }
             });

@@ -1,7 +1,11 @@
 //! Laminar viscosity of Morris, Fox & Zhu 1997 (J. Comput. Phys. 136, 214, eq. 8) with
 //! `mu = rho nu`:
 //! `dv_a/dt += sum_b m_b nu (rho_a + rho_b) / (rho_a rho_b) (r_ab . grad_a W_ab) / (r_ab^2 + 0.01 h^2) v_ab`.
-//! Adds the viscous time-step limit `dt <= 0.125 h^2 / nu`.
+//! Adds the viscous time-step limit `dt <= 0.125 h^2 / nu_max`.
+//!
+//! `nu` is the model's `nu`, or a material's own viscosity where it sets one. With several
+//! materials the pair term uses `mu_a + mu_b = rho_a nu_a + rho_b nu_b` in place of
+//! `nu (rho_a + rho_b)`; a wall particle takes the viscosity of the fluid particle it meets.
 
 use crate::builder::SimBuilder;
 use crate::model::{BuildError, Model, ParamError, Slot};
@@ -15,35 +19,60 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Laminar viscosity parameters.
-#[derive(Resource, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LaminarViscosity {
-    /// Kinematic viscosity `nu` (m^2/s; 1e-6 for water).
-    pub nu: f64,
+    /// Kinematic viscosity `nu` (m^2/s; 1e-6 for water) of every material that does not set
+    /// its own; may be left out when every material sets one.
+    #[serde(default)]
+    pub nu: Option<f64>,
 }
 
 impl Model for LaminarViscosity {
     const NAME: &'static str = "Laminar";
     const SLOT: Slot = Slot::Viscosity;
     fn validate(&self) -> Result<(), ParamError> {
-        ParamError::check_range("nu", self.nu, 0.0, 1e3)
+        match self.nu {
+            Some(nu) => ParamError::check_range("nu", nu, 0.0, 1e3),
+            None => Ok(()),
+        }
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        b.insert_resource(*self);
+        let nu = b
+            .config()
+            .materials
+            .iter()
+            .map(|m| {
+                m.viscosity.or(self.nu).ok_or_else(|| BuildError::Requires {
+                    model: Self::NAME.into(),
+                    needs: format!(
+                        "`nu`, or a viscosity on material `{}` (it sets none)",
+                        m.name
+                    ),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        b.insert_resource(KinematicViscosity(nu));
         b.add_systems(SphSet::TimeStep, viscous_limit::<V>);
         b.add_systems(SphSet::Forces, laminar_viscosity::<V>);
         Ok(())
     }
 }
 
-/// Viscous limit `0.125 h^2 / nu`.
+/// The kinematic viscosity `nu` of every material (m^2/s), in the order of
+/// [`Materials`](crate::material::Materials).
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct KinematicViscosity(pub Vec<f64>);
+
+/// Viscous limit `0.125 h^2 / nu_max`.
 pub fn viscous_limit<V: Vector>(
-    visc: Res<LaminarViscosity>,
+    visc: Res<KinematicViscosity>,
     props: Res<crate::builder::FluidProperties>,
     mut limits: ResMut<DtLimits>,
 ) {
-    if visc.nu > 0.0 {
-        limits.push("viscous", 0.125 * props.h * props.h / visc.nu);
+    let nu = visc.0.iter().copied().fold(0.0, f64::max);
+    if nu > 0.0 {
+        limits.push("viscous", 0.125 * props.h * props.h / nu);
     }
 }
 
@@ -51,25 +80,41 @@ pub fn viscous_limit<V: Vector>(
 pub fn laminar_viscosity<V: Vector>(
     mut parts: ResMut<Particles<V>>,
     list: Res<NeighbourList>,
-    visc: Res<LaminarViscosity>,
+    visc: Res<KinematicViscosity>,
     props: Res<crate::builder::FluidProperties>,
 ) {
     let p = &mut *parts;
-    let (pos, vel, mass, rho) = (&p.pos, &p.vel, &p.mass, &p.rho);
+    let (pos, vel, mass, rho, material, nf) =
+        (&p.pos, &p.vel, &p.mass, &p.rho, &p.material, p.n_fluid);
     let h = props.h;
     let eta2 = 0.01 * h * h;
-    let nu = visc.nu;
+    let several = !material.is_empty();
+    let nu = visc.0[0];
     p.acc
         .par_iter_mut()
         .enumerate()
         .with_min_len(256)
         .for_each(|(a, acc)| {
             let mut s = V::ZERO;
+            let nu_a = if several {
+                visc.0[usize::from(material[a])]
+            } else {
+                nu
+            };
             list.for_each(pos, a, |b, r_ab, f| {
                 // r_ab . grad W / (r^2 + eta^2) = F r^2 / (r^2 + eta^2).
                 let r2 = r_ab.length_squared();
-                let coef =
-                    mass[b] * nu * (rho[a] + rho[b]) / (rho[a] * rho[b]) * f * r2 / (r2 + eta2);
+                let mu_sum = if several {
+                    let nu_b = if b < nf {
+                        visc.0[usize::from(material[b])]
+                    } else {
+                        nu_a
+                    };
+                    rho[a] * nu_a + rho[b] * nu_b
+                } else {
+                    nu * (rho[a] + rho[b])
+                };
+                let coef = mass[b] * mu_sum / (rho[a] * rho[b]) * f * r2 / (r2 + eta2);
                 s += (vel[a] - vel[b]) * coef;
             });
             *acc += s;
