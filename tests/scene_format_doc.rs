@@ -44,16 +44,18 @@ const SCENES: [&str; 2] = [
             (name: "water", density: 1000.0, sound_speed: Fixed(20.0)),
             (name: "oil", density: 900.0, sound_speed: Fixed(20.0), viscosity: 1e-4),
         ],
-        tank: (min: [0.0, 0.0, 0.0], max: [1.0, 1.0, 1.0]),
+        tank: (min: [0.0, 0.0, 0.0], max: [1.0, 1.0, 1.0], periodic: [X, Y]),
         blocks: [
             Box(min: [0.0, 0.0, 0.0], max: [0.5, 0.5, 0.5]),
             Cylinder(base: [0.7, 0.7, 0.0], radius: 0.1, height: 0.3, material: "oil"),
         ],
         density: Continuity(diffusion: MolteniColagrossi(delta: 0.1)),
+        equation_of_state: Tait(background: 100.0),
         viscosity: Laminar(nu: 1e-6),
         integrator: Leapfrog,
         time_step: Fixed(dt: 1e-4),
         end_time: 1.0,
+        probes: [MaxSpeed()],
     )"#,
 ];
 

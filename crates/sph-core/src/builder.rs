@@ -5,7 +5,7 @@ use crate::diagnostics::{RunStatus, check_divergence};
 use crate::forces::body::{BodyForce, BodyForceModel, body_force};
 use crate::kernel::{Kernel, KernelKind};
 use crate::material::{Material, MaterialId, Materials};
-use crate::neighbours::{NeighbourGrid, NeighbourList, build_neighbour_list};
+use crate::neighbours::{NeighbourGrid, NeighbourList, build_neighbour_list, wrap_periodic};
 use crate::particles::{Particles, build_neighbours, gather, scatter};
 use crate::schedule::{PhaseSchedules, SphSet};
 use crate::simulation::{SimClock, Simulation};
@@ -48,6 +48,9 @@ pub struct Tank<V: Vector> {
     pub max: V,
     /// Whether the top (the last axis) has no wall.
     pub open_top: bool,
+    /// Axes along which the tank is periodic: no walls there, neighbours across the seam,
+    /// particles leaving one side re-enter at the other.
+    pub periodic: [bool; 3],
 }
 
 /// A solid that boundary models turn into wall particles, besides the tank.
@@ -207,6 +210,13 @@ impl<V: Vector> SimBuilder<V> {
         world.insert_resource(StepCap::default());
         world.insert_resource(RunStatus::default());
         crate::with_kernel!(config.kernel, K => world.insert_resource(Kernel::<K>::new(config.h, V::DIM)));
+        let periodic = config.tank.filter(|t| t.periodic.iter().any(|p| *p));
+        if let Some(tank) = periodic {
+            let mut grid = world.resource_mut::<NeighbourGrid<V>>();
+            for a in (0..V::DIM).filter(|a| tank.periodic[*a]) {
+                grid.set_periodic(a, tank.min.get(a), tank.max.get(a));
+            }
+        }
         let mut components = vec![
             record::<Position<V>>(true, true),
             record::<Velocity<V>>(true, true),
@@ -241,6 +251,9 @@ impl<V: Vector> SimBuilder<V> {
         b.add_systems(SphSet::ChooseDt, choose_dt);
         b.add_systems(SphSet::Neighbours, build_neighbours::<V>);
         crate::with_kernel!(b.config.kernel, K => b.add_systems(SphSet::Neighbours, build_neighbour_list::<V, K>));
+        if periodic.is_some() {
+            b.add_systems(SphSet::Constraints, wrap_periodic::<V>);
+        }
         b.add_systems(SphSet::Diagnostics, check_divergence::<V>);
         b.add_systems(SphSet::Scatter, scatter::<V>);
         if b.config.gravity != V::ZERO {

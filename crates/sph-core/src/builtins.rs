@@ -10,7 +10,7 @@ pub fn register(r: &mut Registry) {
     use crate::forces::{ArtificialViscosity, LaminarViscosity, PressureGradient};
     use crate::initial::{Jitter, TaylorGreen, UniformVelocity};
     use crate::integrate::{ExplicitEuler, Leapfrog, Symplectic};
-    use crate::probes::{FrontProbe, KineticEnergyProbe, PointPressureProbe};
+    use crate::probes::{FrontProbe, KineticEnergyProbe, MaxSpeedProbe, PointPressureProbe};
     r.register::<SummationDensity>()
         .register::<ContinuityDensity>()
         .register::<Tait>()
@@ -24,6 +24,7 @@ pub fn register(r: &mut Registry) {
         .register::<FrontProbe>()
         .register::<KineticEnergyProbe>()
         .register::<PointPressureProbe>()
+        .register::<MaxSpeedProbe>()
         .register::<UniformVelocity>()
         .register::<TaylorGreen>()
         .register::<Jitter>();

@@ -1,5 +1,7 @@
-//! Tait equation of state `P = B ((rho / rho0)^gamma - 1)`, `B = c0^2 rho0 / gamma`
-//! (Batchelor 1967; Monaghan 1994, J. Comput. Phys. 110, 399).
+//! Tait equation of state `P = B ((rho / rho0)^gamma - 1) + P_b`, `B = c0^2 rho0 / gamma`
+//! (Batchelor 1967; Monaghan 1994, J. Comput. Phys. 110, 399), with an optional background
+//! pressure `P_b` that keeps pressure positive in flows without a free surface, against the
+//! tensile instability (Morris et al. 1997, J. Comput. Phys. 136, 214, sec. 2.1).
 
 use crate::builder::SimBuilder;
 use crate::model::{BuildError, Model, ParamError, Slot};
@@ -17,6 +19,9 @@ pub struct Tait {
     /// Exponent `gamma` (7 for water).
     #[serde(default = "default_gamma")]
     pub gamma: f64,
+    /// Background pressure `P_b` (Pa, default 0); only for flows without a free surface.
+    #[serde(default)]
+    pub background: f64,
 }
 
 fn default_gamma() -> f64 {
@@ -27,6 +32,7 @@ impl Default for Tait {
     fn default() -> Self {
         Tait {
             gamma: default_gamma(),
+            background: 0.0,
         }
     }
 }
@@ -40,6 +46,8 @@ pub struct TaitEos {
     pub rho0: f64,
     /// Exponent.
     pub gamma: f64,
+    /// Background pressure (Pa).
+    pub background: f64,
 }
 
 impl TaitEos {
@@ -52,12 +60,12 @@ impl TaitEos {
         } else {
             ratio.powf(self.gamma)
         };
-        self.b * (pow - 1.0)
+        self.b * (pow - 1.0) + self.background
     }
 
     /// `rho(P)`, the inverse.
     pub fn density(&self, p: f64) -> f64 {
-        self.rho0 * (1.0 + p / self.b).powf(1.0 / self.gamma)
+        self.rho0 * (1.0 + (p - self.background) / self.b).powf(1.0 / self.gamma)
     }
 }
 
@@ -65,7 +73,8 @@ impl Model for Tait {
     const NAME: &'static str = "Tait";
     const SLOT: Slot = Slot::EquationOfState;
     fn validate(&self) -> Result<(), ParamError> {
-        ParamError::check_range("gamma", self.gamma, 1.0, 10.0)
+        ParamError::check_range("gamma", self.gamma, 1.0, 10.0)?;
+        ParamError::check_range("background", self.background, 0.0, f64::MAX)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
         let table = TaitTable(
@@ -76,12 +85,18 @@ impl Model for Tait {
                     b: m.sound_speed * m.sound_speed * m.rest_density / self.gamma,
                     rho0: m.rest_density,
                     gamma: self.gamma,
+                    background: self.background,
                 })
                 .collect(),
         );
         let inverse = table.clone();
         b.insert_resource(table);
-        b.set_pressure_to_density(move |p, m| inverse.0[m].density(p));
+        // The initial pressure handed in is a gauge pressure (hydrostatic); the background
+        // comes on top of it.
+        b.set_pressure_to_density(move |p, m| {
+            let eos = inverse.0[m];
+            eos.density(p + eos.background)
+        });
         b.add_systems(SphSet::EquationOfState, tait_pressure::<V>);
         Ok(())
     }

@@ -46,7 +46,9 @@ pub mod prelude {
     pub use crate::model::{BuildError, Model, ModelEntry, ParamError, Registry, Slot};
     pub use crate::neighbours::NeighbourGrid;
     pub use crate::particles::Particles;
-    pub use crate::probes::{FrontProbe, KineticEnergyProbe, PointPressureProbe, ProbeLog};
+    pub use crate::probes::{
+        FrontProbe, KineticEnergyProbe, MaxSpeedProbe, PointPressureProbe, ProbeLog,
+    };
     pub use crate::schedule::{Phase, SphSet};
     pub use crate::simulation::{SimClock, Simulation};
     pub use crate::timestep::TimeStepControl;

@@ -10,6 +10,10 @@
 //!
 //! Each particle visits its neighbours in a fixed order (cell by cell, then by index), so sums
 //! over neighbours are bit-identical for any number of threads.
+//!
+//! Along a periodic axis (period `L`, see [`NeighbourGrid::set_periodic`]) the grid spans
+//! exactly one period in a whole number of cells, neighbouring cells wrap around the seam, and
+//! pair vectors take the nearest image, `r -= L round(r / L)`.
 
 use crate::kernel::{Kernel, KernelShape};
 use crate::particles::Particles;
@@ -21,8 +25,9 @@ use rayon::prelude::*;
 #[derive(Resource, Debug, Clone)]
 pub struct NeighbourGrid<V: Vector> {
     origin: V,
-    inv_cell: f64,
+    inv_cell: [f64; 3],
     dims: [usize; 3],
+    periodicity: Periodicity,
     /// `cell_start[c]..cell_start[c + 1]` indexes `sorted` for the particles in cell `c`.
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
@@ -43,8 +48,9 @@ impl<V: Vector> NeighbourGrid<V> {
     pub fn new(radius: f64, domain: Option<(V, V)>) -> Self {
         Self {
             origin: V::ZERO,
-            inv_cell: 1.0 / radius,
+            inv_cell: [1.0 / radius; 3],
             dims: [1; 3],
+            periodicity: Periodicity::default(),
             cell_start: Vec::new(),
             sorted: Vec::new(),
             cell_of: Vec::new(),
@@ -60,15 +66,36 @@ impl<V: Vector> NeighbourGrid<V> {
         self.outside
     }
 
+    /// Makes `axis` periodic with the period `min..max` (`max - min` must be at least twice
+    /// the radius, so that only the nearest image can be a neighbour).
+    pub fn set_periodic(&mut self, axis: usize, min: f64, max: f64) {
+        assert!(
+            max - min >= 2.0 * self.radius,
+            "a period shorter than twice the interaction radius"
+        );
+        self.periodicity.min[axis] = min;
+        self.periodicity.length[axis] = max - min;
+    }
+
+    /// The periodic axes.
+    pub fn periodicity(&self) -> Periodicity {
+        self.periodicity
+    }
+
     /// Rebuilds the grid for `pos`. Allocates only when the particle or cell count grows.
     pub fn build(&mut self, pos: &[V]) {
         let n = pos.len();
         let (mut lo, mut hi) = bounding_box(pos);
         self.outside = 0;
+        let per = self.periodicity;
         if let Some((dmin, dmax)) = self.domain {
             self.outside = pos
                 .iter()
-                .filter(|x| (0..V::DIM).any(|a| x.get(a) < dmin.get(a) || x.get(a) > dmax.get(a)))
+                .filter(|x| {
+                    (0..V::DIM).any(|a| {
+                        !per.is_periodic(a) && (x.get(a) < dmin.get(a) || x.get(a) > dmax.get(a))
+                    })
+                })
                 .count();
             lo = lo.max(dmin);
             hi = hi.min(dmax);
@@ -79,12 +106,26 @@ impl<V: Vector> NeighbourGrid<V> {
                 }
             }
         }
+        for a in 0..V::DIM {
+            if per.is_periodic(a) {
+                lo.set(a, per.min[a]);
+                hi.set(a, per.min[a] + per.length[a]);
+            }
+        }
         let cap = (MAX_CELLS_PER_PARTICLE * n).max(MIN_CELL_CAP);
         let mut cell = self.radius;
+        // Cells along an axis: a whole number per period on a periodic axis.
+        let cells = |a: usize, cell: f64| -> usize {
+            if per.is_periodic(a) {
+                ((per.length[a] / cell) as usize).max(1)
+            } else {
+                ((hi.get(a) - lo.get(a)) / cell) as usize + 1
+            }
+        };
         loop {
             let mut total = 1usize;
             for a in 0..V::DIM {
-                total = total.saturating_mul(((hi.get(a) - lo.get(a)) / cell) as usize + 1);
+                total = total.saturating_mul(cells(a, cell));
             }
             if total <= cap {
                 break;
@@ -92,10 +133,14 @@ impl<V: Vector> NeighbourGrid<V> {
             cell *= 2.0;
         }
         self.origin = lo;
-        self.inv_cell = 1.0 / cell;
         self.dims = [1; 3];
         for a in 0..V::DIM {
-            self.dims[a] = ((hi.get(a) - lo.get(a)) * self.inv_cell) as usize + 1;
+            self.dims[a] = cells(a, cell);
+            self.inv_cell[a] = if per.is_periodic(a) {
+                self.dims[a] as f64 / per.length[a]
+            } else {
+                1.0 / cell
+            };
         }
         let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
         self.cell_start.clear();
@@ -124,8 +169,12 @@ impl<V: Vector> NeighbourGrid<V> {
     fn cell_coords(&self, x: V) -> [usize; 3] {
         let mut c = [0usize; 3];
         for (a, ca) in c.iter_mut().enumerate().take(V::DIM) {
-            let f = ((x.get(a) - self.origin.get(a)) * self.inv_cell).floor();
-            *ca = f.clamp(0.0, (self.dims[a] - 1) as f64) as usize;
+            let f = ((x.get(a) - self.origin.get(a)) * self.inv_cell[a]).floor();
+            *ca = if self.periodicity.is_periodic(a) {
+                f.rem_euclid(self.dims[a] as f64) as usize % self.dims[a]
+            } else {
+                f.clamp(0.0, (self.dims[a] - 1) as f64) as usize
+            };
         }
         c
     }
@@ -142,6 +191,9 @@ impl<V: Vector> NeighbourGrid<V> {
     pub fn for_each_near(&self, pos: &[V], a: usize, x_a: V, mut f: impl FnMut(usize, V, f64)) {
         let r2max = self.radius * self.radius;
         let c = self.cell_coords(x_a);
+        if self.periodicity.any() {
+            return self.for_each_near_periodic(pos, a, x_a, c, f);
+        }
         let x0 = c[0].saturating_sub(1);
         let x1 = (c[0] + 1).min(self.dims[0] - 1);
         let (y0, y1) = (c[1].saturating_sub(1), (c[1] + 1).min(self.dims[1] - 1));
@@ -164,6 +216,67 @@ impl<V: Vector> NeighbourGrid<V> {
                     let r2 = r_ab.length_squared();
                     if r2 < r2max {
                         f(b, r_ab, r2);
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`Self::for_each_near`] with wrapped cells and nearest images: each axis visits its
+    /// distinct neighbouring cells (one or two when a period holds fewer than three cells).
+    fn for_each_near_periodic(
+        &self,
+        pos: &[V],
+        a: usize,
+        x_a: V,
+        c: [usize; 3],
+        mut f: impl FnMut(usize, V, f64),
+    ) {
+        let r2max = self.radius * self.radius;
+        let axis_cells = |axis: usize| -> ([usize; 3], usize) {
+            let n = self.dims[axis];
+            if axis >= V::DIM {
+                return ([0; 3], 1);
+            }
+            if self.periodicity.is_periodic(axis) {
+                let mut out = [c[axis]; 3];
+                let mut k = 1;
+                for cand in [(c[axis] + n - 1) % n, (c[axis] + 1) % n] {
+                    if !out[..k].contains(&cand) {
+                        out[k] = cand;
+                        k += 1;
+                    }
+                }
+                out[..k].sort_unstable();
+                (out, k)
+            } else {
+                let lo = c[axis].saturating_sub(1);
+                let hi = (c[axis] + 1).min(n - 1);
+                let mut out = [0; 3];
+                for (k, v) in (lo..=hi).enumerate() {
+                    out[k] = v;
+                }
+                (out, hi - lo + 1)
+            }
+        };
+        let (xs, nx) = axis_cells(0);
+        let (ys, ny) = axis_cells(1);
+        let (zs, nz) = axis_cells(2);
+        for &cz in &zs[..nz] {
+            for &cy in &ys[..ny] {
+                for &cx in &xs[..nx] {
+                    let cell = self.cell_index([cx, cy, cz]);
+                    let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
+                    for &b in &self.sorted[range] {
+                        let b = b as usize;
+                        if b == a {
+                            continue;
+                        }
+                        let r_ab = self.periodicity.nearest(x_a - pos[b]);
+                        let r2 = r_ab.length_squared();
+                        if r2 < r2max {
+                            f(b, r_ab, r2);
+                        }
                     }
                 }
             }
@@ -202,6 +315,60 @@ impl<V: Vector> NeighbourGrid<V> {
     }
 }
 
+/// The periodic axes of a simulation: `length[a] > 0` for a periodic axis `a`, whose period
+/// is `min[a]..min[a] + length[a]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Periodicity {
+    /// Start of the period along each axis.
+    pub min: [f64; 3],
+    /// Period along each axis; 0 where the axis is not periodic.
+    pub length: [f64; 3],
+}
+
+impl Periodicity {
+    /// Whether `axis` is periodic.
+    #[inline(always)]
+    pub fn is_periodic(&self, axis: usize) -> bool {
+        self.length[axis] > 0.0
+    }
+
+    /// Whether any axis is periodic.
+    #[inline(always)]
+    pub fn any(&self) -> bool {
+        self.length.iter().any(|l| *l > 0.0)
+    }
+
+    /// The nearest image of the pair vector `r`: `r_a - L_a round(r_a / L_a)` on periodic axes.
+    #[inline(always)]
+    pub fn nearest<V: Vector>(&self, mut r: V) -> V {
+        for a in 0..V::DIM {
+            let l = self.length[a];
+            if l > 0.0 {
+                let x = r.get(a);
+                r.set(a, x - l * (x / l).round());
+            }
+        }
+        r
+    }
+
+    /// `x` moved into the period on every periodic axis.
+    #[inline(always)]
+    pub fn wrap<V: Vector>(&self, mut x: V) -> V {
+        for a in 0..V::DIM {
+            let l = self.length[a];
+            if l > 0.0 {
+                let mut y = self.min[a] + (x.get(a) - self.min[a]).rem_euclid(l);
+                // rem_euclid may round up to exactly l.
+                if y >= self.min[a] + l {
+                    y = self.min[a];
+                }
+                x.set(a, y);
+            }
+        }
+        x
+    }
+}
+
 /// Particles per block of a [`NeighbourList`]; blocks are built in parallel.
 const BLOCK: usize = 512;
 
@@ -220,6 +387,7 @@ struct ListBlock {
 #[derive(Resource, Debug, Default, Clone)]
 pub struct NeighbourList {
     blocks: Vec<ListBlock>,
+    periodicity: Periodicity,
 }
 
 impl NeighbourList {
@@ -232,14 +400,22 @@ impl NeighbourList {
         (&block.nb[range.clone()], &block.f[range])
     }
 
-    /// Calls `f(b, r_ab, F_ab)` for every neighbour `b` of `a`; `r_ab = x_a - x_b`.
+    /// Calls `f(b, r_ab, F_ab)` for every neighbour `b` of `a`; `r_ab = x_a - x_b` (its
+    /// nearest image across periodic seams).
     #[inline(always)]
     pub fn for_each<V: Vector>(&self, pos: &[V], a: usize, mut f: impl FnMut(usize, V, f64)) {
         let (nb, fs) = self.of(a);
         let xa = pos[a];
-        for (&b, &fab) in nb.iter().zip(fs) {
-            let b = b as usize;
-            f(b, xa - pos[b], fab);
+        if self.periodicity.any() {
+            for (&b, &fab) in nb.iter().zip(fs) {
+                let b = b as usize;
+                f(b, self.periodicity.nearest(xa - pos[b]), fab);
+            }
+        } else {
+            for (&b, &fab) in nb.iter().zip(fs) {
+                let b = b as usize;
+                f(b, xa - pos[b], fab);
+            }
         }
     }
 
@@ -252,6 +428,7 @@ impl NeighbourList {
     ) {
         let n = pos.len();
         let n_blocks = n.div_ceil(BLOCK);
+        self.periodicity = grid.periodicity;
         self.blocks.resize_with(n_blocks, ListBlock::default);
         self.blocks
             .par_iter_mut()
@@ -284,6 +461,16 @@ pub fn build_neighbour_list<V: Vector, K: KernelShape>(
     mut list: ResMut<NeighbourList>,
 ) {
     list.build(&grid, &kernel, &parts.pos);
+}
+
+/// Moves every particle that left the period through one side back in at the other.
+pub fn wrap_periodic<V: Vector>(mut parts: ResMut<Particles<V>>, grid: Res<NeighbourGrid<V>>) {
+    let per = grid.periodicity();
+    parts
+        .pos
+        .par_iter_mut()
+        .with_min_len(1024)
+        .for_each(|x| *x = per.wrap(*x));
 }
 
 /// Component-wise bounding box of `pos` (a unit box at the origin when empty).
@@ -371,6 +558,67 @@ mod tests {
             prop_assert_eq!(grid_pairs(&pos, radius, domain), brute_pairs(&pos, radius));
             prop_assert_eq!(grid_pairs(&pos, radius, None), brute_pairs(&pos, radius));
         }
+    }
+
+    /// Pairs within `radius` by the nearest image, with their pair vectors, by brute force.
+    fn brute_periodic(
+        pos: &[DVec3],
+        radius: f64,
+        per: &Periodicity,
+    ) -> Vec<(usize, usize, [i64; 3])> {
+        let mut out = vec![];
+        for a in 0..pos.len() {
+            for b in 0..pos.len() {
+                let r = per.nearest(pos[a] - pos[b]);
+                if a != b && r.length_squared() < radius * radius {
+                    out.push((a, b, r.to_array().map(|x| (x * 1e9).round() as i64)));
+                }
+            }
+        }
+        out.sort();
+        out
+    }
+
+    proptest! {
+        #[test]
+        fn periodic_neighbours_are_found_across_the_seam(
+            pts in prop::collection::vec([0.0f64..1.0, 0.0f64..0.6, 0.0f64..0.9], 0..120),
+            radius in 0.05f64..0.3,
+            axes in prop::array::uniform3(any::<bool>()),
+        ) {
+            let pos: Vec<DVec3> = pts.iter().map(|p| DVec3::from_array(*p)).collect();
+            let max = [1.0, 0.6, 0.9];
+            let mut g = NeighbourGrid::new(radius, Some((DVec3::ZERO, DVec3::from_array(max))));
+            for a in (0..3).filter(|a| axes[*a] && max[*a] >= 2.0 * radius) {
+                g.set_periodic(a, 0.0, max[a]);
+            }
+            g.build(&pos);
+            let mut got = vec![];
+            for a in 0..pos.len() {
+                g.for_each_neighbour(&pos, a, |b, r, _| {
+                    got.push((a, b, r.to_array().map(|x| (x * 1e9).round() as i64)));
+                });
+            }
+            got.sort();
+            let n = got.len();
+            got.dedup();
+            prop_assert_eq!(n, got.len(), "a pair visited twice");
+            prop_assert_eq!(got, brute_periodic(&pos, radius, &g.periodicity()));
+        }
+    }
+
+    #[test]
+    fn wrapping_keeps_positions_in_the_period() {
+        let per = Periodicity {
+            min: [-1.0, 0.0, 0.0],
+            length: [2.0, 0.0, 0.0],
+        };
+        assert_eq!(per.wrap(DVec2::new(1.25, 7.0)), DVec2::new(-0.75, 7.0));
+        assert_eq!(per.wrap(DVec2::new(-1.5, 0.0)), DVec2::new(0.5, 0.0));
+        assert_eq!(per.wrap(DVec2::new(1.0, 0.0)), DVec2::new(-1.0, 0.0));
+        let tiny = per.wrap(DVec2::new(-1.0 - 1e-17, 0.0)).x;
+        assert!((-1.0..1.0).contains(&tiny));
+        assert_eq!(per.nearest(DVec2::new(1.9, 0.3)).x, 1.9 - 2.0);
     }
 
     #[test]

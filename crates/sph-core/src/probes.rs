@@ -5,6 +5,7 @@
 //! - [`PointPressureProbe`]: pressure at a point by the Shepard-normalised kernel sum over
 //!   fluid particles, `f(x) = sum_b f_b V_b W(x - x_b) / sum_b V_b W(x - x_b)`, `V_b = m_b / rho_b`.
 //! - [`KineticEnergyProbe`]: `E_k = 1/2 sum_a m_a |v_a|^2` over fluid particles.
+//! - [`MaxSpeedProbe`]: `max_a |v_a|` over fluid particles (the decay of a vortex).
 
 use crate::builder::{OutputInterval, SimBuilder};
 use crate::kernel::{Kernel, KernelShape};
@@ -191,6 +192,55 @@ pub fn sample_kinetic_energy<V: Vector>(
     if state.cadence.due(clock.time) {
         let e = kinetic_energy(&parts);
         log.series[state.series].rows.push(vec![clock.time, e]);
+    }
+}
+
+/// Largest fluid speed (`max_speed.csv`: `t, v_max`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaxSpeedProbe {
+    /// Interval (s); default: the scene's output interval.
+    #[serde(default)]
+    pub every: Option<f64>,
+}
+
+/// State of the max-speed probe.
+#[derive(Resource, Debug)]
+pub struct MaxSpeedState {
+    series: usize,
+    cadence: Cadence,
+}
+
+impl Model for MaxSpeedProbe {
+    const NAME: &'static str = "MaxSpeed";
+    const SLOT: Slot = Slot::Probe;
+    fn validate(&self) -> Result<(), ParamError> {
+        check_every(self.every)
+    }
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        let series = add_series(b, "max_speed", &["t", "v_max"]);
+        let cadence = cadence(b, self.every);
+        b.insert_resource(MaxSpeedState { series, cadence });
+        b.add_systems(SphSet::Output, sample_max_speed::<V>);
+        Ok(())
+    }
+}
+
+/// Samples the largest fluid speed.
+pub fn sample_max_speed<V: Vector>(
+    parts: Res<Particles<V>>,
+    clock: Res<SimClock>,
+    mut state: ResMut<MaxSpeedState>,
+    mut log: ResMut<ProbeLog>,
+) {
+    if state.cadence.due(clock.time) {
+        let v2 = parts.vel[..parts.n_fluid]
+            .par_iter()
+            .map(|v| v.length_squared())
+            .reduce(|| 0.0, f64::max);
+        log.series[state.series]
+            .rows
+            .push(vec![clock.time, v2.sqrt()]);
     }
 }
 

@@ -163,10 +163,15 @@ pub fn build_dim<V: Vector>(
         .as_deref()
         .map(V::from_slice)
         .unwrap_or(V::ZERO);
+    let mut periodic = [false; 3];
+    for axis in &scene.tank.periodic {
+        periodic[axis.index()] = true;
+    }
     let tank = Tank {
         min: V::from_slice(&scene.tank.min),
         max: V::from_slice(&scene.tank.max),
         open_top: scene.tank.open_top,
+        periodic,
     };
     let support = scene.kernel.support() * derived.h;
     let margin = 10.0 * dx + 2.0 * support;

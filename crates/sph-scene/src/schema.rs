@@ -135,6 +135,27 @@ pub struct TankSpec {
     /// No wall at the top (last axis).
     #[serde(default = "default_true")]
     pub open_top: bool,
+    /// Axes along which the tank is periodic (no walls there; neighbours across the seam).
+    #[serde(default)]
+    pub periodic: Vec<Axis>,
+}
+
+/// A coordinate axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Axis {
+    /// The first axis.
+    X,
+    /// The second axis.
+    Y,
+    /// The third axis (3D only).
+    Z,
+}
+
+impl Axis {
+    /// The axis index (0, 1, 2).
+    pub fn index(self) -> usize {
+        self as usize
+    }
 }
 
 fn default_true() -> bool {

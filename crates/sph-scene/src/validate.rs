@@ -123,6 +123,36 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         finite_vec("gravity", g, dim)?;
     }
     ordered_box("tank", &scene.tank.min, &scene.tank.max, dim)?;
+    let support = scene.kernel.support() * scene.resolution.h_factor * scene.resolution.dx;
+    for (k, axis) in scene.tank.periodic.iter().enumerate() {
+        let a = axis.index();
+        let at = format!("tank.periodic[{k}]");
+        if a >= dim {
+            return Err(SceneError::invalid(
+                at,
+                format!("{axis:?}"),
+                format!("an axis of a {dim}D scene"),
+            ));
+        }
+        if scene.tank.periodic[..k].contains(axis) {
+            return Err(SceneError::invalid(
+                at,
+                format!("{axis:?}"),
+                "each axis once",
+            ));
+        }
+        let period = scene.tank.max[a] - scene.tank.min[a];
+        if period < 3.0 * support {
+            return Err(SceneError::invalid(
+                at,
+                format!("{axis:?} with a period of {period} m"),
+                format!(
+                    "a period of at least three kernel supports ({:.4} m)",
+                    3.0 * support
+                ),
+            ));
+        }
+    }
     for (i, block) in scene.blocks.iter().enumerate() {
         let at = |f: &str| format!("blocks[{i}].{f}");
         if let Some(name) = block.material()

@@ -429,3 +429,27 @@ fn particle_blocks_read_ascii_and_binary_ply() {
     assert!(e.contains("a.ply") && e.contains("PLY"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn periodic_axes_are_checked() {
+    let text = TEXT.replace(
+        "tank: (min: [0.0, 0.0], max: [1.0, 1.0])",
+        "tank: (min: [0.0, 0.0], max: [1.0, 1.0], periodic: [X])",
+    );
+    validate(&parse(&text).unwrap()).unwrap();
+    let e = |t: String| validate(&parse(&t).unwrap()).unwrap_err().to_string();
+    let z = e(text.replace("periodic: [X]", "periodic: [Z]"));
+    assert!(
+        z.contains("tank.periodic[0] = Z") && z.contains("2D"),
+        "{z}"
+    );
+    let twice = e(text.replace("periodic: [X]", "periodic: [X, X]"));
+    assert!(
+        twice.contains("tank.periodic[1]") && twice.contains("each axis once"),
+        "{twice}"
+    );
+    let short = e(text
+        .replace("max: [1.0, 1.0], periodic", "max: [0.3, 1.0], periodic")
+        .replace("max: [0.5, 0.5]", "max: [0.3, 0.5]"));
+    assert!(short.contains("three kernel supports"), "{short}");
+}

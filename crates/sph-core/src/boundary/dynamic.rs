@@ -73,22 +73,27 @@ impl Model for DynamicBoundary {
 }
 
 /// Wall particles on the lattice `min + (i + 1/2) dx` that lie outside the tank's interior
-/// and within `layers` spacings of it (above the top only when the tank is closed).
+/// and within `layers` spacings of it (above the top only when the tank is closed; never
+/// across a periodic axis).
 pub fn tank_walls<V: Vector>(tank: &Tank<V>, dx: f64, layers: usize) -> Vec<ParticleInit<V>> {
     let d = V::DIM;
     let (lo, hi) = padded(tank, layers as f64 * dx);
     lattice_in(tank.min, lo, hi, dx, |x| {
-        let inside = (0..d).all(|a| x.get(a) > tank.min.get(a) && x.get(a) < tank.max.get(a));
+        let inside = (0..d).all(|a| {
+            tank.periodic[a] || (x.get(a) > tank.min.get(a) && x.get(a) < tank.max.get(a))
+        });
         let above = x.get(d - 1) > tank.max.get(d - 1);
         !(inside || (tank.open_top && above))
     })
 }
 
-/// The tank's box grown by `thick` on every side.
+/// The tank's box grown by `thick` on every side that is not periodic.
 fn padded<V: Vector>(tank: &Tank<V>, thick: f64) -> (V, V) {
     let mut pad = V::ZERO;
     for a in 0..V::DIM {
-        pad.set(a, thick);
+        if !tank.periodic[a] {
+            pad.set(a, thick);
+        }
     }
     (tank.min - pad, tank.max + pad)
 }
@@ -184,6 +189,7 @@ mod tests {
             min: DVec2::ZERO,
             max: DVec2::new(1.0, 1.0),
             open_top: true,
+            periodic: [false; 3],
         };
         let b = WallShape::Box {
             min: DVec2::new(0.4, 0.0),
@@ -216,6 +222,7 @@ mod tests {
             min: DVec2::ZERO,
             max: DVec2::new(1.0, 0.5),
             open_top: true,
+            periodic: [false; 3],
         };
         let walls = tank_walls(&tank, 0.1, 2);
         // Bottom: 14 columns x 2 layers; sides: 2 x 2 columns x 5 rows.
@@ -226,5 +233,17 @@ mod tests {
             ..tank
         };
         assert_eq!(tank_walls(&closed, 0.1, 2).len(), 14 * 2 * 2 + 2 * 2 * 5);
+        // Periodic along x: the bottom only, no wider than the period, no side walls.
+        let periodic = Tank {
+            periodic: [true, false, false],
+            ..tank
+        };
+        let walls = tank_walls(&periodic, 0.1, 2);
+        assert_eq!(walls.len(), 10 * 2);
+        assert!(
+            walls
+                .iter()
+                .all(|p| p.pos.y < 0.0 && (0.0..1.0).contains(&p.pos.x))
+        );
     }
 }
