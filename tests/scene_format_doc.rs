@@ -52,6 +52,7 @@ const SCENES: [&str; 2] = [
         density: Continuity(diffusion: MolteniColagrossi(delta: 0.1)),
         equation_of_state: Tait(background: 100.0),
         viscosity: Laminar(nu: 1e-6),
+        shifting: Fickian(coefficient: 2.0, surface_threshold: 2.4, max_shift: 0.1),
         integrator: Leapfrog,
         time_step: Fixed(dt: 1e-4),
         end_time: 1.0,

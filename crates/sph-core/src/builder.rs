@@ -109,6 +109,9 @@ pub struct ParticleInit<V: Vector> {
     pub vel: V,
     /// Index of its material in [`SimConfig::materials`] (0 for walls).
     pub material: u16,
+    /// Initial (gauge) pressure, if an initial condition sets one; the particle then starts
+    /// at the density its equation of state gives for it.
+    pub pressure: Option<f64>,
 }
 
 impl<V: Vector> ParticleInit<V> {
@@ -118,6 +121,7 @@ impl<V: Vector> ParticleInit<V> {
             pos,
             vel,
             material: 0,
+            pressure: None,
         }
     }
 }
@@ -416,11 +420,16 @@ impl<V: Vector> SimBuilder<V> {
         let volume = self.config.dx.powi(V::DIM as i32);
         let materials = std::mem::take(&mut self.config.materials);
         let several = materials.len() > 1;
-        let density = |x: V, m: usize| -> f64 {
+        let density = |p: &ParticleInit<V>| -> f64 {
+            let m = usize::from(p.material);
             let rho0 = materials[m].rest_density;
-            match (&self.pressure_to_density, &self.hydrostatic_pressure) {
-                (Some(inv), Some(pressure)) => pressure(x).map_or(rho0, |p| inv(p, m)),
-                _ => rho0,
+            let Some(inv) = &self.pressure_to_density else {
+                return rho0;
+            };
+            match (p.pressure, &self.hydrostatic_pressure) {
+                (Some(p0), _) => inv(p0, m),
+                (None, Some(pressure)) => pressure(p.pos).map_or(rho0, |p0| inv(p0, m)),
+                (None, None) => rho0,
             }
         };
         let mut id = 0u32;
@@ -429,7 +438,7 @@ impl<V: Vector> SimBuilder<V> {
         for (list, is_fluid) in [(&fluid, true), (&walls, false)] {
             for p in list {
                 let m = usize::from(p.material);
-                let rho = density(p.pos, m);
+                let rho = density(p);
                 let mut e = self.world.spawn((
                     Position(p.pos),
                     Velocity(p.vel),

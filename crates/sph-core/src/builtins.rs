@@ -27,5 +27,6 @@ pub fn register(r: &mut Registry) {
         .register::<MaxSpeedProbe>()
         .register::<UniformVelocity>()
         .register::<TaylorGreen>()
-        .register::<Jitter>();
+        .register::<Jitter>()
+        .register::<crate::shifting::FickianShifting>();
 }

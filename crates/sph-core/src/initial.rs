@@ -44,8 +44,9 @@ impl Model for UniformVelocity {
 
 /// The Taylor-Green vortex (Taylor & Green 1937, Proc. R. Soc. A 158, 499): with
 /// `k = 2 pi / length`, `u = u0 sin(k x) cos(k y)`, `v = -u0 cos(k x) sin(k y)` (and `w = 0`
-/// in 3D); divergence-free and periodic with period `length`. In a viscous fluid its speed
-/// decays as `exp(-2 nu k^2 t)`.
+/// in 3D), and the pressure that balances it, `p = -rho0 u0^2 (cos(2 k x) + cos(2 k y)) / 4`;
+/// divergence-free and periodic with period `length`. In a viscous fluid its speed decays as
+/// `exp(-2 nu k^2 t)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaylorGreen {
@@ -65,6 +66,14 @@ impl TaylorGreen {
     }
 }
 
+impl TaylorGreen {
+    /// The pressure at `x` for rest density `rho0`.
+    pub fn pressure<V: Vector>(&self, x: V, rho0: f64) -> f64 {
+        let k2 = 4.0 * std::f64::consts::PI / self.length;
+        -0.25 * rho0 * self.u0 * self.u0 * ((k2 * x.get(0)).cos() + (k2 * x.get(1)).cos())
+    }
+}
+
 impl Model for TaylorGreen {
     const NAME: &'static str = "TaylorGreen";
     const SLOT: Slot = Slot::InitialCondition;
@@ -73,9 +82,16 @@ impl Model for TaylorGreen {
         ParamError::check_above("length", self.length, 0.0)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        b.block_mut()
-            .iter_mut()
-            .for_each(|p| p.vel = self.velocity(p.pos));
+        let rho0: Vec<f64> = b
+            .config()
+            .materials
+            .iter()
+            .map(|m| m.rest_density)
+            .collect();
+        for p in b.block_mut() {
+            p.vel = self.velocity(p.pos);
+            p.pressure = Some(self.pressure(p.pos, rho0[usize::from(p.material)]));
+        }
         Ok(())
     }
 }

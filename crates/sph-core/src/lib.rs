@@ -26,6 +26,7 @@ pub mod neighbours;
 pub mod particles;
 pub mod probes;
 pub mod schedule;
+pub mod shifting;
 pub mod simulation;
 pub mod timestep;
 pub mod vector;
@@ -50,6 +51,7 @@ pub mod prelude {
         FrontProbe, KineticEnergyProbe, MaxSpeedProbe, PointPressureProbe, ProbeLog,
     };
     pub use crate::schedule::{Phase, SphSet};
+    pub use crate::shifting::FickianShifting;
     pub use crate::simulation::{SimClock, Simulation};
     pub use crate::timestep::TimeStepControl;
     pub use crate::vector::Vector;

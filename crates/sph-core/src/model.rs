@@ -2,7 +2,7 @@
 //!
 //! A model is a serde parameter type that implements [`Model`]: it names itself, says which
 //! slot of a scene it fills (density, equation of state, viscosity, force, boundary,
-//! integrator, probe, output, initial condition of a block), checks its parameters, and in [`Model::build`] adds its
+//! integrator, probe, output, initial condition of a block, particle shifting), checks its parameters, and in [`Model::build`] adds its
 //! components, resources, systems (each in a [`SphSet`](crate::schedule::SphSet)) and
 //! time-step limits to a [`SimBuilder`]. A [`Registry`] maps names to models; the scene loader
 //! looks names up there and reports unknown ones with the list of known names. The built-ins
@@ -69,11 +69,13 @@ pub enum Slot {
     Output,
     /// An initial condition of a fluid block (velocity field, displacement).
     InitialCondition,
+    /// Particle shifting, once a step.
+    Shifting,
 }
 
 impl Slot {
     /// Every slot.
-    pub const ALL: [Slot; 9] = [
+    pub const ALL: [Slot; 10] = [
         Slot::Density,
         Slot::EquationOfState,
         Slot::Viscosity,
@@ -83,6 +85,7 @@ impl Slot {
         Slot::Probe,
         Slot::Output,
         Slot::InitialCondition,
+        Slot::Shifting,
     ];
 
     /// Human-readable name used in messages.
@@ -97,6 +100,7 @@ impl Slot {
             Slot::Probe => "probe",
             Slot::Output => "output",
             Slot::InitialCondition => "initial-condition",
+            Slot::Shifting => "shifting",
         }
     }
 }

@@ -22,6 +22,10 @@ pub struct SimClock {
     pub stage: usize,
 }
 
+/// Number of evaluations (integrator stages) per step, for systems that act once a step.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StageCount(pub usize);
+
 /// A simulation ready to step.
 ///
 /// ```
@@ -58,11 +62,12 @@ pub struct Simulation<V: Vector> {
 
 impl<V: Vector> Simulation<V> {
     pub(crate) fn new(
-        world: World,
+        mut world: World,
         schedules: PhaseSchedules,
         stages: usize,
         components: Vec<ComponentRecord>,
     ) -> Self {
+        world.insert_resource(StageCount(stages));
         Simulation {
             world,
             schedules,

@@ -211,6 +211,7 @@ pub fn build_dim<V: Vector>(
             pos: V::from_slice(&x),
             vel: V::ZERO,
             material: material as u16,
+            pressure: None,
         }));
         for model in block.initial() {
             model.0.build(&mut b)?;
@@ -240,6 +241,7 @@ pub fn build_dim<V: Vector>(
     entries.extend(scene.forces.iter().map(|f| &f.0));
     entries.extend(scene.boundaries.iter().map(|b| &b.0));
     entries.push(&scene.integrator.0);
+    entries.extend(scene.shifting.iter().map(|s| &s.0));
     entries.extend(scene.probes.iter().map(|p| &p.0));
     entries.extend(scene.outputs.iter().map(|o| &o.0));
     for entry in entries {

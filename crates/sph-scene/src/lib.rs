@@ -58,6 +58,7 @@
 //!     viscosity: Some(ArtificialViscosity { alpha: 0.02, beta: 0.0 }.into()),
 //!     forces: vec![],
 //!     boundaries: vec![DynamicBoundary::default().into()],
+//!     shifting: None,
 //!     integrator: Symplectic.into(),
 //!     time_step: TimeStepControl::Adaptive { safety: 0.2 },
 //!     end_time: 0.01,

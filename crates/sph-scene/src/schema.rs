@@ -42,6 +42,9 @@ pub struct Scene {
     /// Wall treatments; none by default (fluid then only meets the tank's nominal domain).
     #[serde(default)]
     pub boundaries: Vec<BoundaryModel>,
+    /// Particle shifting; none by default.
+    #[serde(default)]
+    pub shifting: Option<ShiftingModel>,
     /// Time integrator.
     pub integrator: IntegratorModel,
     /// Time-step control.

@@ -177,3 +177,8 @@ slot_type!(
     InitialConditionModel,
     Slot::InitialCondition
 );
+slot_type!(
+    /// Particle shifting (`Fickian(coefficient: 2.0)`).
+    ShiftingModel,
+    Slot::Shifting
+);

@@ -297,6 +297,9 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         model_check(format!("boundaries[{i}]"), &b.0)?;
     }
     model_check("integrator".into(), &scene.integrator.0)?;
+    if let Some(s) = &scene.shifting {
+        model_check("shifting".into(), &s.0)?;
+    }
     for (i, p) in scene.probes.iter().enumerate() {
         model_check(format!("probes[{i}]"), &p.0)?;
         if let Some(probe) = p.0.get::<PointPressureProbe>() {
