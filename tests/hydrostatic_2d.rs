@@ -1,6 +1,6 @@
-//! Still water 1.0 m deep (`scenes/hydrostatic_2d.ron`): after 2 s of settling the pressure
-//! probed 0.1 m above the bottom is within 3 % of `rho0 g (H - 0.1)`, and the largest speed
-//! is below 1 % of c0.
+//! Still water 1.0 m deep (`scenes/hydrostatic_2d.ron`), with each wall method: after 2 s of
+//! settling the pressure probed 0.1 m above the bottom is within 3 % of `rho0 g (H - 0.1)`,
+//! and the largest speed is below 1 % of c0.
 
 use glam::DVec2;
 use sph_core::prelude::*;
@@ -12,7 +12,13 @@ use sph_tests::*;
     ignore = "validation run: about a minute in release mode, far longer in debug"
 )]
 fn still_water_settles_to_hydrostatic_pressure() {
-    let scene = scene("hydrostatic_2d.ron", &[]);
+    for boundary in [r#"{"DynamicParticles": {}}"#, r#"{"GeneralizedWall": {}}"#] {
+        settles_with(boundary);
+    }
+}
+
+fn settles_with(boundary: &str) {
+    let scene = scene("hydrostatic_2d.ron", &[&format!("boundaries=[{boundary}]")]);
     assert_eq!(scene.end_time, 2.0);
     let (sim, log) = run(&scene);
     let sph_scene::AnySimulation::Two(sim) = sim else {
@@ -29,7 +35,7 @@ fn still_water_settles_to_hydrostatic_pressure() {
         .map(|v| v.length())
         .fold(0.0, f64::max);
     println!(
-        "t = {:.3} s: p = {:.1} Pa against {expected:.1} Pa ({:.2} %), max speed {vmax:.4} m/s = {:.3} % of c0",
+        "{boundary}: t = {:.3} s: p = {:.1} Pa against {expected:.1} Pa ({:.2} %), max speed {vmax:.4} m/s = {:.3} % of c0",
         last[0],
         last[1],
         100.0 * error,
@@ -38,11 +44,11 @@ fn still_water_settles_to_hydrostatic_pressure() {
     assert!((last[0] - 2.0).abs() < 1e-9);
     assert!(
         error < 0.03,
-        "bottom pressure off by {:.2} %",
+        "{boundary}: bottom pressure off by {:.2} %",
         100.0 * error
     );
     assert!(
         vmax < 0.01 * c0,
-        "largest speed {vmax} m/s is not below 1 % of c0 = {c0}"
+        "{boundary}: largest speed {vmax} m/s is not below 1 % of c0 = {c0}"
     );
 }

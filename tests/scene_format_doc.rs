@@ -56,7 +56,8 @@ const SCENES: [&str; 2] = [
         integrator: Leapfrog,
         time_step: Fixed(dt: 1e-4),
         end_time: 1.0,
-        probes: [MaxSpeed()],
+        boundaries: [GeneralizedWall(layers: 3, slip: FreeSlip)],
+        probes: [MaxSpeed(), VelocityLine(name: "u", from: [0.5, 0.0, 0.5], to: [0.5, 1.0, 0.5], points: 5)],
     )"#,
 ];
 

@@ -4,13 +4,15 @@ use crate::model::Registry;
 
 /// Registers every model of `sph-core`.
 pub fn register(r: &mut Registry) {
-    use crate::boundary::DynamicBoundary;
+    use crate::boundary::{DynamicBoundary, GeneralizedWall};
     use crate::density::{ContinuityDensity, SummationDensity};
     use crate::eos::Tait;
     use crate::forces::{ArtificialViscosity, LaminarViscosity, PressureGradient};
     use crate::initial::{Jitter, TaylorGreen, UniformVelocity};
     use crate::integrate::{ExplicitEuler, Leapfrog, Symplectic};
-    use crate::probes::{FrontProbe, KineticEnergyProbe, MaxSpeedProbe, PointPressureProbe};
+    use crate::probes::{
+        FrontProbe, KineticEnergyProbe, MaxSpeedProbe, PointPressureProbe, VelocityLineProbe,
+    };
     r.register::<SummationDensity>()
         .register::<ContinuityDensity>()
         .register::<Tait>()
@@ -18,6 +20,7 @@ pub fn register(r: &mut Registry) {
         .register::<ArtificialViscosity>()
         .register::<LaminarViscosity>()
         .register::<DynamicBoundary>()
+        .register::<GeneralizedWall>()
         .register::<ExplicitEuler>()
         .register::<Leapfrog>()
         .register::<Symplectic>()
@@ -25,6 +28,7 @@ pub fn register(r: &mut Registry) {
         .register::<KineticEnergyProbe>()
         .register::<PointPressureProbe>()
         .register::<MaxSpeedProbe>()
+        .register::<VelocityLineProbe>()
         .register::<UniformVelocity>()
         .register::<TaylorGreen>()
         .register::<Jitter>()

@@ -49,6 +49,7 @@ pub mod prelude {
     pub use crate::particles::Particles;
     pub use crate::probes::{
         FrontProbe, KineticEnergyProbe, MaxSpeedProbe, PointPressureProbe, ProbeLog,
+        VelocityLineProbe,
     };
     pub use crate::schedule::{Phase, SphSet};
     pub use crate::shifting::FickianShifting;

@@ -6,6 +6,8 @@
 //!   fluid particles, `f(x) = sum_b f_b V_b W(x - x_b) / sum_b V_b W(x - x_b)`, `V_b = m_b / rho_b`.
 //! - [`KineticEnergyProbe`]: `E_k = 1/2 sum_a m_a |v_a|^2` over fluid particles.
 //! - [`MaxSpeedProbe`]: `max_a |v_a|` over fluid particles (the decay of a vortex).
+//! - [`VelocityLineProbe`]: the velocity at evenly spaced points of a segment, Shepard-
+//!   interpolated as for pressure (velocity profiles).
 
 use crate::builder::{OutputInterval, SimBuilder};
 use crate::kernel::{Kernel, KernelShape};
@@ -257,6 +259,22 @@ pub struct PointPressureProbe {
     pub every: Option<f64>,
 }
 
+/// Checks that a probe's name makes a safe file stem.
+fn check_name(name: &str) -> Result<(), ParamError> {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+    {
+        return Err(ParamError {
+            field: "name".into(),
+            value: format!("{name:?}"),
+            expected: "a non-empty file stem of letters, digits, '_' and '-'".into(),
+        });
+    }
+    Ok(())
+}
+
 /// One configured point probe.
 #[derive(Debug, Clone)]
 struct PointProbe<V: Vector> {
@@ -277,18 +295,7 @@ impl Model for PointPressureProbe {
     const SLOT: Slot = Slot::Probe;
     fn validate(&self) -> Result<(), ParamError> {
         check_every(self.every)?;
-        if self.name.is_empty()
-            || !self
-                .name
-                .chars()
-                .all(|c| c.is_alphanumeric() || c == '_' || c == '-')
-        {
-            return Err(ParamError {
-                field: "name".into(),
-                value: format!("{:?}", self.name),
-                expected: "a non-empty file stem of letters, digits, '_' and '-'".into(),
-            });
-        }
+        check_name(&self.name)?;
         if self.at.iter().any(|x| !x.is_finite()) || !(2..=3).contains(&self.at.len()) {
             return Err(ParamError {
                 field: "at".into(),
@@ -365,13 +372,131 @@ pub fn sample_point_pressure<V: Vector, K: KernelShape>(
         if !probe.cadence.due(clock.time) {
             continue;
         }
-        let grid = grid.get_or_insert_with(|| shared.clone());
-        if !built {
-            grid.build(&parts.pos);
-            built = true;
-        }
+        let grid = current_grid(grid, &mut built, &shared, &parts.pos);
         let p = shepard(&parts, grid, &kernel, probe.at, |b| parts.p[b]);
         log.series[probe.series].rows.push(vec![clock.time, p]);
+    }
+}
+
+/// A probe's own grid on the current positions (the shared grid was built before the
+/// integrator moved the particles): copied from `shared` once, rebuilt once per sampling.
+fn current_grid<'a, V: Vector>(
+    own: &'a mut Option<NeighbourGrid<V>>,
+    built: &mut bool,
+    shared: &NeighbourGrid<V>,
+    pos: &[V],
+) -> &'a NeighbourGrid<V> {
+    let grid = own.get_or_insert_with(|| shared.clone());
+    if !*built {
+        grid.build(pos);
+        *built = true;
+    }
+    grid
+}
+
+/// The velocity at `points` evenly spaced points from `from` to `to` (both included), each
+/// Shepard-interpolated from the fluid (`NAME.csv`: `t`, then `u_i, v_i` (and `w_i` in 3D)
+/// for every point `i`; NaN where no fluid is within the kernel support).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityLineProbe {
+    /// File stem of the series.
+    pub name: String,
+    /// First point of the segment.
+    pub from: Vec<f64>,
+    /// Last point of the segment.
+    pub to: Vec<f64>,
+    /// Number of points (2 to 10,000).
+    pub points: usize,
+    /// Interval (s); default: the scene's output interval.
+    #[serde(default)]
+    pub every: Option<f64>,
+}
+
+/// State of a velocity line probe.
+#[derive(Resource, Debug)]
+pub struct VelocityLines<V: Vector> {
+    lines: Vec<(Vec<V>, usize, Cadence)>,
+    grid: Option<NeighbourGrid<V>>,
+}
+
+impl Model for VelocityLineProbe {
+    const NAME: &'static str = "VelocityLine";
+    const SLOT: Slot = Slot::Probe;
+    fn validate(&self) -> Result<(), ParamError> {
+        check_every(self.every)?;
+        check_name(&self.name)?;
+        ParamError::check_range("points", self.points as f64, 2.0, 10_000.0)?;
+        for (field, p) in [("from", &self.from), ("to", &self.to)] {
+            if p.iter().any(|x| !x.is_finite()) || !(2..=3).contains(&p.len()) {
+                return Err(ParamError {
+                    field: field.into(),
+                    value: format!("{p:?}"),
+                    expected: "a point with one finite coordinate per dimension".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        if self.from.len() != V::DIM || self.to.len() != V::DIM {
+            return Err(BuildError::Unsupported {
+                model: format!("VelocityLine probe `{}`", self.name),
+                reason: format!("`from` and `to` need {} coordinates", V::DIM),
+            });
+        }
+        let axes = ["u", "v", "w"];
+        let mut columns = vec!["t".to_string()];
+        for i in 0..self.points {
+            columns.extend(axes[..V::DIM].iter().map(|a| format!("{a}_{i}")));
+        }
+        let columns: Vec<&str> = columns.iter().map(String::as_str).collect();
+        let series = add_series(b, &self.name, &columns);
+        let cadence = cadence(b, self.every);
+        let (from, to) = (V::from_slice(&self.from), V::from_slice(&self.to));
+        let points = (0..self.points)
+            .map(|i| from + (to - from) * (i as f64 / (self.points - 1) as f64))
+            .collect();
+        let world = b.world_mut();
+        if let Some(mut lines) = world.get_resource_mut::<VelocityLines<V>>() {
+            lines.lines.push((points, series, cadence));
+        } else {
+            world.insert_resource(VelocityLines {
+                lines: vec![(points, series, cadence)],
+                grid: None,
+            });
+            crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Output, sample_velocity_lines::<V, K>));
+        }
+        Ok(())
+    }
+}
+
+/// Samples every velocity line probe that is due.
+pub fn sample_velocity_lines<V: Vector, K: KernelShape>(
+    parts: Res<Particles<V>>,
+    shared: Res<NeighbourGrid<V>>,
+    kernel: Res<Kernel<K>>,
+    clock: Res<SimClock>,
+    mut lines: ResMut<VelocityLines<V>>,
+    mut log: ResMut<ProbeLog>,
+) {
+    let VelocityLines { lines, grid } = &mut *lines;
+    let mut built = false;
+    for (points, series, cadence) in lines.iter_mut() {
+        if !cadence.due(clock.time) {
+            continue;
+        }
+        let grid = current_grid(grid, &mut built, &shared, &parts.pos);
+        let mut row = Vec::with_capacity(1 + points.len() * V::DIM);
+        row.push(clock.time);
+        for x in points.iter() {
+            for axis in 0..V::DIM {
+                row.push(shepard(&parts, grid, &kernel, *x, |b| {
+                    parts.vel[b].get(axis)
+                }));
+            }
+        }
+        log.series[*series].rows.push(row);
     }
 }
 

@@ -102,9 +102,7 @@ pub fn shift_particles<V: Vector, K: KernelShape>(
     list: Res<NeighbourList>,
     kernel: Res<Kernel<K>>,
     props: Res<FluidProperties>,
-    clock: Res<SimClock>,
-    stages: Res<StageCount>,
-    grid: Res<NeighbourGrid<V>>,
+    (clock, stages, grid): (Res<SimClock>, Res<StageCount>, Res<NeighbourGrid<V>>),
 ) {
     if clock.stage + 1 != stages.0 {
         return;

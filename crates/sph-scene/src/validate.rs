@@ -302,14 +302,20 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     }
     for (i, p) in scene.probes.iter().enumerate() {
         model_check(format!("probes[{i}]"), &p.0)?;
+        let mut points: Vec<(&str, &Vec<f64>)> = vec![];
         if let Some(probe) = p.0.get::<PointPressureProbe>() {
-            let inside = probe.at.len() == dim
-                && (0..dim)
-                    .all(|a| probe.at[a] >= scene.tank.min[a] && probe.at[a] <= scene.tank.max[a]);
+            points.push(("at", &probe.at));
+        }
+        if let Some(probe) = p.0.get::<VelocityLineProbe>() {
+            points.extend([("from", &probe.from), ("to", &probe.to)]);
+        }
+        for (field, at) in points {
+            let inside = at.len() == dim
+                && (0..dim).all(|a| at[a] >= scene.tank.min[a] && at[a] <= scene.tank.max[a]);
             if !inside {
                 return Err(SceneError::invalid(
-                    format!("probes[{i}].at"),
-                    format!("{:?}", probe.at),
+                    format!("probes[{i}].{field}"),
+                    format!("{at:?}"),
                     format!(
                         "a point inside the tank, from {:?} to {:?}",
                         scene.tank.min, scene.tank.max

@@ -41,35 +41,46 @@ impl Model for DynamicBoundary {
         ParamError::check_range("layers", self.layers as f64, 1.0, 10.0)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        let (dx, layers) = (b.config().dx, self.layers as usize);
-        let tank = b.tank();
-        let mut walls = Vec::new();
-        if let Some(tank) = &tank {
-            walls.extend(tank_walls(tank, dx, layers));
-        }
-        for shape in b.config().walls.clone() {
-            walls.extend(
-                shape_walls(&shape, tank.as_ref(), dx, layers).ok_or_else(|| {
-                    BuildError::Unsupported {
-                        model: "DynamicParticles".into(),
-                        reason: "a half-space wall needs a tank to bound it".into(),
-                    }
-                })?,
-            );
-        }
-        // Solids that meet share lattice points: keep one particle per point.
-        let origin = tank.map_or(V::ZERO, |t| t.min);
-        let mut seen = std::collections::HashSet::new();
-        walls.retain(|p| {
-            let key: Vec<i64> = (0..V::DIM)
-                .map(|a| ((p.pos.get(a) - origin.get(a)) / dx - 0.5).round() as i64)
-                .collect();
-            seen.insert(key)
-        });
-        b.add_walls(walls);
+        add_wall_particles(b, self.layers as usize, Self::NAME)?;
         b.add_systems(SphSet::Constraints, wall_density_floor::<V>);
         Ok(())
     }
+}
+
+/// Adds `layers` of wall particles around the tank and in every wall solid of the scene, one
+/// per lattice point where solids meet; `model` names the boundary model in errors.
+pub fn add_wall_particles<V: Vector>(
+    b: &mut SimBuilder<V>,
+    layers: usize,
+    model: &str,
+) -> Result<(), BuildError> {
+    let dx = b.config().dx;
+    let tank = b.tank();
+    let mut walls = Vec::new();
+    if let Some(tank) = &tank {
+        walls.extend(tank_walls(tank, dx, layers));
+    }
+    for shape in b.config().walls.clone() {
+        walls.extend(
+            shape_walls(&shape, tank.as_ref(), dx, layers).ok_or_else(|| {
+                BuildError::Unsupported {
+                    model: model.into(),
+                    reason: "a half-space wall needs a tank to bound it".into(),
+                }
+            })?,
+        );
+    }
+    // Solids that meet share lattice points: keep one particle per point.
+    let origin = tank.map_or(V::ZERO, |t| t.min);
+    let mut seen = std::collections::HashSet::new();
+    walls.retain(|p| {
+        let key: Vec<i64> = (0..V::DIM)
+            .map(|a| ((p.pos.get(a) - origin.get(a)) / dx - 0.5).round() as i64)
+            .collect();
+        seen.insert(key)
+    });
+    b.add_walls(walls);
+    Ok(())
 }
 
 /// Wall particles on the lattice `min + (i + 1/2) dx` that lie outside the tank's interior

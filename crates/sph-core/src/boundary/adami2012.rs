@@ -1,0 +1,149 @@
+//! The generalised wall boundary of Adami, Hu & Adams 2012 (J. Comput. Phys. 231, 7057):
+//! layers of fixed dummy particles whose state is extrapolated from the fluid near them at
+//! every evaluation, before the forces are computed. For a wall particle `w` and its fluid
+//! neighbours `f` (eq. 27 and 22-23 there, with `r_wf = x_w - x_f`):
+//!
+//! `p_w = (sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf) / sum_f W_wf`,
+//! `rho_w = EOS^-1(p_w)`,
+//! and, for the viscous terms, the velocity `v_w = 2 v_wall - sum_f v_f W_wf / sum_f W_wf`
+//! (no-slip) or `v_w = sum_f v_f W_wf / sum_f W_wf` (free-slip: no shear with the wall).
+//!
+//! The walls here do not move (`v_wall = a_w = 0`). A wall particle with no fluid near it keeps
+//! the reference material's rest density and the background pressure. The pressure includes
+//! the body-force term, so the hydrostatic pressure continues into the wall.
+
+use crate::boundary::dynamic::add_wall_particles;
+use crate::builder::{Gravity, SimBuilder};
+use crate::eos::{TaitEos, TaitTable};
+use crate::kernel::{Kernel, KernelShape};
+use crate::model::{BuildError, Model, ParamError, Slot};
+use crate::neighbours::NeighbourList;
+use crate::particles::Particles;
+use crate::schedule::SphSet;
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The tangential condition at a generalised wall.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Slip {
+    /// The fluid sticks to the wall.
+    #[default]
+    NoSlip,
+    /// No shear stress at the wall.
+    FreeSlip,
+}
+
+/// Generalised wall boundary particles (Adami et al. 2012) around the tank and wall solids.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeneralizedWall {
+    /// Number of particle layers in each wall (enough to fill the kernel support).
+    #[serde(default = "default_layers")]
+    pub layers: u32,
+    /// Tangential condition (default no-slip).
+    #[serde(default)]
+    pub slip: Slip,
+}
+
+fn default_layers() -> u32 {
+    3
+}
+
+impl Default for GeneralizedWall {
+    fn default() -> Self {
+        GeneralizedWall {
+            layers: default_layers(),
+            slip: Slip::NoSlip,
+        }
+    }
+}
+
+/// What [`extrapolate_wall_state`] needs besides the arrays, and its reused buffer.
+#[derive(Resource, Clone, Debug)]
+pub struct WallExtrapolation<V: Vector> {
+    /// The reference material's equation of state (walls are made of it).
+    pub eos: TaitEos,
+    /// The tangential condition.
+    pub slip: Slip,
+    /// Pressure and velocity of each wall particle, before they are written.
+    states: Vec<(f64, V)>,
+}
+
+impl Model for GeneralizedWall {
+    const NAME: &'static str = "GeneralizedWall";
+    const SLOT: Slot = Slot::Boundary;
+    fn validate(&self) -> Result<(), ParamError> {
+        ParamError::check_range("layers", self.layers as f64, 1.0, 10.0)
+    }
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        let eos = b
+            .world_mut()
+            .get_resource::<TaitTable>()
+            .map(|t| t.0[0])
+            .ok_or_else(|| BuildError::Requires {
+                model: Self::NAME.into(),
+                needs: "the Tait equation of state".into(),
+            })?;
+        add_wall_particles(b, self.layers as usize, Self::NAME)?;
+        b.insert_resource(WallExtrapolation::<V> {
+            eos,
+            slip: self.slip,
+            states: Vec::new(),
+        });
+        crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Boundaries, extrapolate_wall_state::<V, K>));
+        Ok(())
+    }
+}
+
+/// Sets every wall particle's pressure, density and velocity from the fluid near it.
+pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
+    mut parts: ResMut<Particles<V>>,
+    list: Res<NeighbourList>,
+    kernel: Res<Kernel<K>>,
+    gravity: Res<Gravity<V>>,
+    mut wall: ResMut<WallExtrapolation<V>>,
+) {
+    let p = &mut *parts;
+    let nf = p.n_fluid;
+    let (pos, rho, vel, pf) = (&p.pos, &p.rho, &p.vel, &p.p);
+    let g = gravity.0;
+    let WallExtrapolation { eos, slip, states } = &mut *wall;
+    let (eos, slip) = (*eos, *slip);
+    // The fluid state is read while the wall states are computed, then they are written.
+    states.resize(p.len() - nf, (0.0, V::ZERO));
+    states
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(i, out)| {
+            let w = nf + i;
+            let (mut sw, mut sp, mut sv, mut srho_r) = (0.0, 0.0, V::ZERO, V::ZERO);
+            list.for_each(pos, w, |f, r_wf, _| {
+                if f < nf {
+                    let wk = kernel.w(r_wf.length());
+                    sw += wk;
+                    sp += pf[f] * wk;
+                    sv += vel[f] * wk;
+                    srho_r += r_wf * (rho[f] * wk);
+                }
+            });
+            *out = if sw > 0.0 {
+                let pressure = (sp + g.dot(srho_r)) / sw;
+                let mean = sv * (1.0 / sw);
+                let v = match slip {
+                    Slip::NoSlip => -mean,
+                    Slip::FreeSlip => mean,
+                };
+                (pressure, v)
+            } else {
+                (eos.background, V::ZERO)
+            };
+        });
+    for (i, (pressure, v)) in states.iter().enumerate() {
+        p.p[nf + i] = *pressure;
+        p.vel[nf + i] = *v;
+        p.rho[nf + i] = eos.density(*pressure);
+    }
+}
