@@ -27,33 +27,17 @@ fn series_solution(y: f64, t: f64) -> f64 {
 
 /// Relative L2 errors of the profile at t = 0.1, 0.2, 0.4 and 1.0 s with the boundary model
 /// given as a `--set` value.
-fn profile_errors(boundary: &str) -> Vec<f64> {
+fn errors_with(boundary: &str) -> Vec<f64> {
     let scene = scene("poiseuille_2d.ron", &[&format!("boundaries=[{boundary}]")]);
     let (_, log) = run(&scene);
-    let rows = series(&log, "profile");
     let ys: Vec<f64> = (0..19)
         .map(|i| 0.05 * L + i as f64 * 0.9 * L / 18.0)
         .collect();
-    [0.1, 0.2, 0.4, 1.0]
-        .iter()
-        .map(|&target| {
-            let row = rows
-                .iter()
-                .min_by(|a, b| (a[0] - target).abs().total_cmp(&(b[0] - target).abs()))
-                .expect("samples");
-            let (mut num, mut den) = (0.0, 0.0);
-            for (i, y) in ys.iter().enumerate() {
-                let exact = series_solution(*y, row[0]);
-                num += (row[1 + 2 * i] - exact).powi(2);
-                den += exact * exact;
-            }
-            let error = (num / den).sqrt();
-            println!(
-                "{boundary}: t = {:.3} s, L2 error {:.2} %",
-                row[0],
-                100.0 * error
-            );
-            error
+    profile_errors(&log, "profile", &ys, &[0.1, 0.2, 0.4, 1.0], series_solution)
+        .into_iter()
+        .map(|(t, e)| {
+            println!("{boundary}: t = {t:.3} s, L2 error {:.2} %", 100.0 * e);
+            e
         })
         .collect()
 }
@@ -66,7 +50,7 @@ fn profile_errors(boundary: &str) -> Vec<f64> {
 fn generalized_walls_follow_the_start_up_series_solution() {
     // Measured at dx = L/40: 0.76, 1.33, 1.87 % during start-up (and 2.09 % at steady state,
     // see the ignored test below).
-    let errors = profile_errors(r#"{"GeneralizedWall": {}}"#);
+    let errors = errors_with(r#"{"GeneralizedWall": {}}"#);
     assert!(errors[..3].iter().all(|e| *e < 0.02), "{errors:?}");
 }
 
@@ -74,7 +58,7 @@ fn generalized_walls_follow_the_start_up_series_solution() {
 #[ignore = "misses the 2 % floor at steady state: L2 error 2.09 % at t = 1 s with generalised \
             walls at dx = L/40 (summation density instead of continuity: 3.00 %)"]
 fn generalized_walls_reach_the_steady_profile_within_2_percent() {
-    let errors = profile_errors(r#"{"GeneralizedWall": {}}"#);
+    let errors = errors_with(r#"{"GeneralizedWall": {}}"#);
     assert!(errors[3] < 0.02, "{errors:?}");
 }
 
@@ -83,6 +67,6 @@ fn generalized_walls_reach_the_steady_profile_within_2_percent() {
             t = 0.1, 0.2, 0.4, 1.0 s (dx = L/40); the effective wall lies about 0.76 dx \
             inside the wall layers, which widens the channel"]
 fn dynamic_particles_follow_the_start_up_series_solution() {
-    let errors = profile_errors(r#"{"DynamicParticles": {}}"#);
+    let errors = errors_with(r#"{"DynamicParticles": {}}"#);
     assert!(errors.iter().all(|e| *e < 0.02), "{errors:?}");
 }

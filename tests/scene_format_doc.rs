@@ -19,9 +19,9 @@ const SCENES: [&str; 2] = [
             Particles(file: "points.ply"),
         ],
         walls: [
-            Box(min: [0.8, 0.0], max: [0.9, 0.2]),
-            Plane(point: [0.0, 0.0], normal: [0.0, 1.0]),
-            Particles(file: "walls.csv"),
+            Box(min: [0.8, 0.0], max: [0.9, 0.2], motion: Sliding([0.1, 0.0])),
+            Plane(point: [0.0, 0.0], normal: [0.0, 1.0], motion: Translating([0.0, 0.0])),
+            Particles(file: "walls.csv", motion: Sinusoidal(amplitude: [0.01, 0.0], period: 1.0)),
         ],
         density: Continuity(diffusion: Fourtakas(delta: 0.1)),
         equation_of_state: Tait(gamma: 7.0),

@@ -84,3 +84,33 @@ pub fn series<'a>(log: &'a ProbeLog, name: &str) -> &'a [Vec<f64>] {
         .unwrap_or_else(|| panic!("no probe {name}"))
         .rows
 }
+
+/// Relative L2 errors `sqrt(sum (u - u_exact)^2 / sum u_exact^2)` of the first velocity
+/// component sampled by the `VelocityLine` probe `name` at the heights `ys` (its points), in
+/// the sample nearest each of `times`; returns (sample time, error) pairs.
+pub fn profile_errors(
+    log: &ProbeLog,
+    name: &str,
+    ys: &[f64],
+    times: &[f64],
+    exact: impl Fn(f64, f64) -> f64,
+) -> Vec<(f64, f64)> {
+    let rows = series(log, name);
+    let dim = (rows[0].len() - 1) / ys.len();
+    times
+        .iter()
+        .map(|&target| {
+            let row = rows
+                .iter()
+                .min_by(|a, b| (a[0] - target).abs().total_cmp(&(b[0] - target).abs()))
+                .expect("samples");
+            let (mut num, mut den) = (0.0, 0.0);
+            for (i, y) in ys.iter().enumerate() {
+                let e = exact(*y, row[0]);
+                num += (row[1 + dim * i] - e).powi(2);
+                den += e * e;
+            }
+            (row[0], (num / den).sqrt())
+        })
+        .collect()
+}

@@ -5,6 +5,7 @@ use crate::diagnostics::{RunStatus, check_divergence};
 use crate::forces::body::{BodyForce, BodyForceModel, body_force};
 use crate::kernel::{Kernel, KernelKind};
 use crate::material::{Material, MaterialId, Materials};
+use crate::motion::{WallMotion, WallMotionFn, WallMotions, move_walls};
 use crate::neighbours::{NeighbourGrid, NeighbourList, build_neighbour_list, wrap_periodic};
 use crate::particles::{Particles, build_neighbours, gather, scatter};
 use crate::schedule::{PhaseSchedules, SphSet};
@@ -112,6 +113,9 @@ pub struct ParticleInit<V: Vector> {
     /// Initial (gauge) pressure, if an initial condition sets one; the particle then starts
     /// at the density its equation of state gives for it.
     pub pressure: Option<f64>,
+    /// For a wall particle, the index of its prescribed motion (see
+    /// [`SimBuilder::set_wall_motion`]); `None` for a fixed wall and for fluid.
+    pub motion: Option<u16>,
 }
 
 impl<V: Vector> ParticleInit<V> {
@@ -122,6 +126,7 @@ impl<V: Vector> ParticleInit<V> {
             vel,
             material: 0,
             pressure: None,
+            motion: None,
         }
     }
 }
@@ -166,6 +171,9 @@ pub struct SimBuilder<V: Vector> {
     block_start: usize,
     blocks: usize,
     seed: u64,
+    motions: Vec<Box<dyn WallMotionFn<V>>>,
+    shape_motion: Vec<Option<u16>>,
+    current_shape: usize,
 }
 
 fn record<C>(fluid: bool, wall: bool) -> ComponentRecord {
@@ -249,6 +257,9 @@ impl<V: Vector> SimBuilder<V> {
             block_start: 0,
             blocks: 0,
             seed: 0,
+            motions: Vec::new(),
+            shape_motion: Vec::new(),
+            current_shape: 0,
         };
         b.add_systems(SphSet::Gather, gather::<V>);
         b.add_systems(SphSet::TimeStep, (acoustic_limit::<V>, force_limit::<V>));
@@ -371,6 +382,32 @@ impl<V: Vector> SimBuilder<V> {
         self.blocks.saturating_sub(1)
     }
 
+    /// Makes `shape` (an index into [`SimConfig::walls`]) the wall solid that the next
+    /// [`Self::set_wall_motion`] applies to; the scene builder calls it before it builds a
+    /// solid's motion model.
+    pub fn begin_wall_motion(&mut self, shape: usize) -> &mut Self {
+        self.current_shape = shape;
+        self
+    }
+
+    /// Gives the wall solid chosen by [`Self::begin_wall_motion`] a prescribed motion: its
+    /// wall particles are at `origin + motion.displacement(t)` and move at
+    /// `motion.velocity(t)` (set once a step, at mid-step).
+    pub fn set_wall_motion(&mut self, motion: impl WallMotionFn<V>) -> &mut Self {
+        let shape = self.current_shape;
+        if self.shape_motion.len() <= shape {
+            self.shape_motion.resize(shape + 1, None);
+        }
+        self.shape_motion[shape] = Some(self.motions.len() as u16);
+        self.motions.push(Box::new(motion));
+        self
+    }
+
+    /// The motion index of wall solid `shape`, if it moves.
+    pub fn wall_motion(&self, shape: usize) -> Option<u16> {
+        self.shape_motion.get(shape).copied().flatten()
+    }
+
     /// Sets the seed of every random number a model draws (default 0).
     pub fn set_seed(&mut self, seed: u64) -> &mut Self {
         self.seed = seed;
@@ -459,11 +496,23 @@ impl<V: Vector> SimBuilder<V> {
                     }
                 } else {
                     e.insert(Wall);
+                    if let Some(motion) = p.motion {
+                        e.insert(WallMotion {
+                            motion,
+                            origin: p.pos,
+                        });
+                    }
                     for f in &self.wall_extra {
                         f(&mut e);
                     }
                 }
             }
+        }
+        if !self.motions.is_empty() {
+            self.record::<WallMotion<V>>(false, true);
+            let motions = std::mem::take(&mut self.motions);
+            self.world.insert_resource(WallMotions(motions));
+            self.schedules.add(SphSet::PreStep, move_walls::<V>);
         }
         Simulation::new(self.world, self.schedules, self.stages, self.components)
     }

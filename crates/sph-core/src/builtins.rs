@@ -32,5 +32,8 @@ pub fn register(r: &mut Registry) {
         .register::<UniformVelocity>()
         .register::<TaylorGreen>()
         .register::<Jitter>()
-        .register::<crate::shifting::FickianShifting>();
+        .register::<crate::shifting::FickianShifting>()
+        .register::<crate::motion::Sliding>()
+        .register::<crate::motion::Translating>()
+        .register::<crate::motion::Sinusoidal>();
 }

@@ -22,6 +22,7 @@ pub mod integrate;
 pub mod kernel;
 pub mod material;
 pub mod model;
+pub mod motion;
 pub mod neighbours;
 pub mod particles;
 pub mod probes;
@@ -45,6 +46,7 @@ pub mod prelude {
     pub use crate::kernel::{Kernel, KernelKind, KernelShape};
     pub use crate::material::{Material, MaterialId, Materials};
     pub use crate::model::{BuildError, Model, ModelEntry, ParamError, Registry, Slot};
+    pub use crate::motion::{Sinusoidal, Sliding, Translating, WallMotionFn};
     pub use crate::neighbours::NeighbourGrid;
     pub use crate::particles::Particles;
     pub use crate::probes::{

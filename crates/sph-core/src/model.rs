@@ -2,7 +2,7 @@
 //!
 //! A model is a serde parameter type that implements [`Model`]: it names itself, says which
 //! slot of a scene it fills (density, equation of state, viscosity, force, boundary,
-//! integrator, probe, output, initial condition of a block, particle shifting), checks its parameters, and in [`Model::build`] adds its
+//! integrator, probe, output, initial condition of a block, particle shifting, motion of a wall), checks its parameters, and in [`Model::build`] adds its
 //! components, resources, systems (each in a [`SphSet`](crate::schedule::SphSet)) and
 //! time-step limits to a [`SimBuilder`]. A [`Registry`] maps names to models; the scene loader
 //! looks names up there and reports unknown ones with the list of known names. The built-ins
@@ -71,11 +71,13 @@ pub enum Slot {
     InitialCondition,
     /// Particle shifting, once a step.
     Shifting,
+    /// The prescribed motion of a wall solid.
+    WallMotion,
 }
 
 impl Slot {
     /// Every slot.
-    pub const ALL: [Slot; 10] = [
+    pub const ALL: [Slot; 11] = [
         Slot::Density,
         Slot::EquationOfState,
         Slot::Viscosity,
@@ -86,6 +88,7 @@ impl Slot {
         Slot::Output,
         Slot::InitialCondition,
         Slot::Shifting,
+        Slot::WallMotion,
     ];
 
     /// Human-readable name used in messages.
@@ -101,6 +104,7 @@ impl Slot {
             Slot::Output => "output",
             Slot::InitialCondition => "initial-condition",
             Slot::Shifting => "shifting",
+            Slot::WallMotion => "wall-motion",
         }
     }
 }

@@ -98,18 +98,18 @@ fn wall_shapes<V: Vector>(scene: &Scene) -> Result<Vec<WallShape<V>>, SceneError
         .iter()
         .map(|w| {
             Ok(match w {
-                WallSolid::Box { min, max } => WallShape::Box {
+                WallSolid::Box { min, max, .. } => WallShape::Box {
                     min: V::from_slice(min),
                     max: V::from_slice(max),
                 },
-                WallSolid::Plane { point, normal } => {
+                WallSolid::Plane { point, normal, .. } => {
                     let n = V::from_slice(normal);
                     WallShape::HalfSpace {
                         point: V::from_slice(point),
                         normal: n * (1.0 / n.length()),
                     }
                 }
-                WallSolid::Particles { file } => {
+                WallSolid::Particles { file, .. } => {
                     let path = scene.base().join(file);
                     let pts = crate::geometry::read_particle_file(&path, dim)?;
                     WallShape::Points(pts.iter().map(|p| V::from_slice(p)).collect())
@@ -203,6 +203,12 @@ pub fn build_dim<V: Vector>(
         b.insert_resource(RunDirectory(dir.clone()));
     }
     b.set_seed(scene.seed);
+    for (i, wall) in scene.walls.iter().enumerate() {
+        if let Some(motion) = wall.motion() {
+            b.begin_wall_motion(i);
+            motion.0.build(&mut b)?;
+        }
+    }
     let mut columns: Vec<Column> = Vec::with_capacity(scene.blocks.len());
     for block in &scene.blocks {
         let material = material_index(scene, block);
@@ -212,6 +218,7 @@ pub fn build_dim<V: Vector>(
             vel: V::ZERO,
             material: material as u16,
             pressure: None,
+            motion: None,
         }));
         for model in block.initial() {
             model.0.build(&mut b)?;

@@ -225,7 +225,7 @@ pub enum Block {
 }
 
 /// A solid the walls are built from (besides the tank).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub enum WallSolid {
     /// An obstacle box.
     Box {
@@ -233,6 +233,9 @@ pub enum WallSolid {
         min: Vec<f64>,
         /// Upper corner (m).
         max: Vec<f64>,
+        /// Prescribed motion; fixed by default.
+        #[serde(default)]
+        motion: Option<WallMotionModel>,
     },
     /// The half-space behind a plane (a floor, a slope), within the tank.
     Plane {
@@ -240,12 +243,29 @@ pub enum WallSolid {
         point: Vec<f64>,
         /// Normal pointing into the fluid (normalised when read).
         normal: Vec<f64>,
+        /// Prescribed motion; fixed by default.
+        #[serde(default)]
+        motion: Option<WallMotionModel>,
     },
     /// Wall particles at the positions of a CSV or PLY file (as for fluid `Particles` blocks).
     Particles {
         /// The file, relative to the scene file.
         file: String,
+        /// Prescribed motion; fixed by default.
+        #[serde(default)]
+        motion: Option<WallMotionModel>,
     },
+}
+
+impl WallSolid {
+    /// The solid's motion model, if it moves.
+    pub fn motion(&self) -> Option<&WallMotionModel> {
+        match self {
+            WallSolid::Box { motion, .. }
+            | WallSolid::Plane { motion, .. }
+            | WallSolid::Particles { motion, .. } => motion.as_ref(),
+        }
+    }
 }
 
 /// Output location and cadence.

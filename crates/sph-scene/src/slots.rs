@@ -182,3 +182,9 @@ slot_type!(
     ShiftingModel,
     Slot::Shifting
 );
+slot_type!(
+    /// The motion of a wall solid (`Sliding([1.0, 0.0])`, `Translating([0.1, 0.0])`,
+    /// `Sinusoidal(amplitude: [0.05, 0.0], period: 2.0)`).
+    WallMotionModel,
+    Slot::WallMotion
+);

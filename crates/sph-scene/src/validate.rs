@@ -220,7 +220,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     for (j, wall) in scene.walls.iter().enumerate() {
         let at = |f: &str| format!("walls[{j}].{f}");
         match wall {
-            WallSolid::Box { min, max } => {
+            WallSolid::Box { min, max, .. } => {
                 ordered_box(&format!("walls[{j}]"), min, max, dim)?;
                 for (i, (lo, hi)) in fluid.iter().enumerate() {
                     let tol = 1e-9 * scene.resolution.dx;
@@ -235,7 +235,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
                     }
                 }
             }
-            WallSolid::Plane { point, normal } => {
+            WallSolid::Plane { point, normal, .. } => {
                 finite_vec(&at("point"), point, dim)?;
                 finite_vec(&at("normal"), normal, dim)?;
                 let len = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -266,9 +266,25 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
                     }
                 }
             }
-            WallSolid::Particles { file } => {
+            WallSolid::Particles { file, .. } => {
                 crate::geometry::read_particle_file(&scene.base().join(file), dim)?;
             }
+        }
+    }
+    for (j, wall) in scene.walls.iter().enumerate() {
+        if let Some(motion) = wall.motion() {
+            let prefix = format!("walls[{j}].motion");
+            for v in [
+                motion.0.get::<Sliding>().map(|m| &m.0),
+                motion.0.get::<Translating>().map(|m| &m.0),
+                motion.0.get::<Sinusoidal>().map(|m| &m.amplitude),
+            ]
+            .into_iter()
+            .flatten()
+            {
+                finite_vec(&format!("{prefix}.{}", motion.0.name()), v, dim)?;
+            }
+            model_check(prefix, &motion.0)?;
         }
     }
     positive("end_time", scene.end_time)?;

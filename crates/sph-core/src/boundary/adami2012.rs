@@ -8,8 +8,9 @@
 //! and, for the viscous terms, the velocity `v_w = 2 v_wall - sum_f v_f W_wf / sum_f W_wf`
 //! (no-slip) or `v_w = sum_f v_f W_wf / sum_f W_wf` (free-slip: no shear with the wall).
 //!
-//! The walls here do not move (`v_wall = a_w = 0`). A wall particle with no fluid near it keeps
-//! the reference material's rest density and the background pressure. The pressure includes
+//! `v_wall` is the wall particle's own velocity at the first evaluation of the step (zero, or
+//! that of its prescribed motion, see [`crate::motion`]); the wall acceleration `a_w` is
+//! neglected. A wall particle with no fluid near it keeps the background pressure. The pressure includes
 //! the body-force term, so the hydrostatic pressure continues into the wall.
 
 use crate::boundary::dynamic::add_wall_particles;
@@ -20,6 +21,7 @@ use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
 use crate::schedule::SphSet;
+use crate::simulation::SimClock;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
@@ -69,6 +71,9 @@ pub struct WallExtrapolation<V: Vector> {
     pub slip: Slip,
     /// Pressure and velocity of each wall particle, before they are written.
     states: Vec<(f64, V)>,
+    /// The walls' own velocities, kept at the first evaluation of a step (the wall velocity
+    /// array holds the ghost velocities between the boundary and constraint sets).
+    own: Vec<V>,
 }
 
 impl Model for GeneralizedWall {
@@ -91,8 +96,10 @@ impl Model for GeneralizedWall {
             eos,
             slip: self.slip,
             states: Vec::new(),
+            own: Vec::new(),
         });
         crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Boundaries, extrapolate_wall_state::<V, K>));
+        b.add_systems(SphSet::Constraints, restore_wall_velocity::<V>);
         Ok(())
     }
 }
@@ -104,13 +111,24 @@ pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
     kernel: Res<Kernel<K>>,
     gravity: Res<Gravity<V>>,
     mut wall: ResMut<WallExtrapolation<V>>,
+    clock: Res<SimClock>,
 ) {
     let p = &mut *parts;
     let nf = p.n_fluid;
     let (pos, rho, vel, pf) = (&p.pos, &p.rho, &p.vel, &p.p);
     let g = gravity.0;
-    let WallExtrapolation { eos, slip, states } = &mut *wall;
+    let WallExtrapolation {
+        eos,
+        slip,
+        states,
+        own,
+    } = &mut *wall;
     let (eos, slip) = (*eos, *slip);
+    if clock.stage == 0 || own.len() != p.len() - nf {
+        own.clear();
+        own.extend_from_slice(&vel[nf..]);
+    }
+    let own = &*own;
     // The fluid state is read while the wall states are computed, then they are written.
     states.resize(p.len() - nf, (0.0, V::ZERO));
     states
@@ -133,7 +151,7 @@ pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
                 let pressure = (sp + g.dot(srho_r)) / sw;
                 let mean = sv * (1.0 / sw);
                 let v = match slip {
-                    Slip::NoSlip => -mean,
+                    Slip::NoSlip => own[i] * 2.0 - mean,
                     Slip::FreeSlip => mean,
                 };
                 (pressure, v)
@@ -145,5 +163,17 @@ pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
         p.p[nf + i] = *pressure;
         p.vel[nf + i] = *v;
         p.rho[nf + i] = eos.density(*pressure);
+    }
+}
+
+/// Puts the walls' own velocities back after the forces have read the ghost velocities, so
+/// that the next evaluation starts from them.
+pub fn restore_wall_velocity<V: Vector>(
+    mut parts: ResMut<Particles<V>>,
+    wall: Res<WallExtrapolation<V>>,
+) {
+    let nf = parts.n_fluid;
+    if wall.own.len() == parts.len() - nf {
+        parts.vel[nf..].copy_from_slice(&wall.own);
     }
 }

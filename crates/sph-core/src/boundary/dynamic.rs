@@ -47,8 +47,9 @@ impl Model for DynamicBoundary {
     }
 }
 
-/// Adds `layers` of wall particles around the tank and in every wall solid of the scene, one
-/// per lattice point where solids meet; `model` names the boundary model in errors.
+/// Adds `layers` of wall particles around the tank and in every wall solid of the scene (with
+/// the solid's motion, if it has one), one per lattice point where solids meet (the first
+/// solid's, the tank before the others); `model` names the boundary model in errors.
 pub fn add_wall_particles<V: Vector>(
     b: &mut SimBuilder<V>,
     layers: usize,
@@ -60,15 +61,16 @@ pub fn add_wall_particles<V: Vector>(
     if let Some(tank) = &tank {
         walls.extend(tank_walls(tank, dx, layers));
     }
-    for shape in b.config().walls.clone() {
-        walls.extend(
-            shape_walls(&shape, tank.as_ref(), dx, layers).ok_or_else(|| {
-                BuildError::Unsupported {
-                    model: model.into(),
-                    reason: "a half-space wall needs a tank to bound it".into(),
-                }
-            })?,
-        );
+    for (i, shape) in b.config().walls.clone().iter().enumerate() {
+        let motion = b.wall_motion(i);
+        let mut particles = shape_walls(shape, tank.as_ref(), dx, layers).ok_or_else(|| {
+            BuildError::Unsupported {
+                model: model.into(),
+                reason: "a half-space wall needs a tank to bound it".into(),
+            }
+        })?;
+        particles.iter_mut().for_each(|p| p.motion = motion);
+        walls.extend(particles);
     }
     // Solids that meet share lattice points: keep one particle per point.
     let origin = tank.map_or(V::ZERO, |t| t.min);
