@@ -35,6 +35,7 @@ const SCENES: [&str; 2] = [
         probes: [Front(every: 0.1), Pressure(name: "p", at: [0.5, 0.1], every: 0.1), KineticEnergy(every: 0.1)],
         outputs: [Vtk(every: 0.1)],
         seed: 3,
+        leaving: Remove,
     )"#,
     r#"(
         dimension: 3,
@@ -91,7 +92,16 @@ fn the_scene_reference_covers_every_field() {
             .unwrap_or_else(|e| panic!("{e}"));
         keys(&serde_json::to_value(&scene).unwrap(), &mut all);
     }
-    for kind in ["WendlandC2", "WendlandC4", "Summation", "Euler", "None"] {
+    for kind in [
+        "WendlandC2",
+        "WendlandC4",
+        "Summation",
+        "Euler",
+        "None",
+        "Keep",
+        "Stop",
+        "NoSlip",
+    ] {
         all.insert(kind.to_string());
     }
     let missing: Vec<&String> = all

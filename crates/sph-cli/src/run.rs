@@ -139,6 +139,11 @@ fn drive<V: Vector>(
             .map(|(phase, secs)| (format!("{phase:?}").to_lowercase(), *secs))
             .collect(),
         particles_outside_domain: sim.world().resource::<NeighbourGrid<V>>().outside(),
+        leaving_policy: format!("{:?}", scene.leaving),
+        particles_removed: sim
+            .world()
+            .get_resource::<sph_core::domain::RemovedParticles>()
+            .map_or(0, |r| r.0),
         bytes_per_particle: sim.bytes_per_particle(),
         threads: rayon::current_num_threads(),
         status: if outcome.is_ok() && io_error.is_none() {

@@ -445,3 +445,42 @@ fn results_do_not_depend_on_the_thread_count() {
         assert!(a == b, "{file} differs between 1 and 2 threads");
     }
 }
+
+#[test]
+fn particles_leaving_the_domain_follow_the_scenes_policy() {
+    // A jet of 4 particles thrown upwards out of the open top of the tank, over a column at
+    // rest; gravity cannot stop them before they cross the top of the domain.
+    let text = SCENE
+        .replace(
+            "blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.3])]",
+            "blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.3]), \
+             Box(min: [0.2, 0.45], max: [0.3, 0.55], initial: [Uniform([0.0, 60.0])])]",
+        )
+        .replace("sound_speed: SqrtGH(20.0)", "sound_speed: Fixed(100.0)")
+        .replace("end_time: 0.02", "end_time: 0.05");
+    let summary = |out: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    };
+    let (_d, out, o) = run_text(&text, &["--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = summary(&out);
+    assert_eq!(s["leaving_policy"], "Keep");
+    assert_eq!(s["particles_outside_domain"], 4);
+    assert_eq!(s["particles_removed"], 0);
+
+    let (_d, out, o) = run_text(&text, &["--quiet", "--set", "leaving=Remove"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = summary(&out);
+    assert_eq!(s["particles_removed"], 4);
+    assert_eq!(s["particles_outside_domain"], 0);
+    assert_eq!(s["fluid_particles"], 60, "the jet is gone");
+
+    let (_d, out, o) = run_text(&text, &["--quiet", "--set", "leaving=Stop"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("position (left the domain)") && err.contains("fluid particle"),
+        "{err}"
+    );
+    assert_eq!(summary(&out)["status"], "diverged");
+}

@@ -15,6 +15,7 @@ mod builtins;
 pub mod components;
 pub mod density;
 pub mod diagnostics;
+pub mod domain;
 pub mod eos;
 pub mod forces;
 pub mod initial;
@@ -39,6 +40,7 @@ pub mod prelude {
     pub use crate::components::*;
     pub use crate::density::{ContinuityDensity, DensityDiffusion, SummationDensity};
     pub use crate::diagnostics::Divergence;
+    pub use crate::domain::{LeavingPolicy, RemovedParticles};
     pub use crate::eos::{Tait, TaitEos};
     pub use crate::forces::{ArtificialViscosity, BodyForce, LaminarViscosity, PressureGradient};
     pub use crate::initial::{Jitter, TaylorGreen, UniformVelocity};

@@ -82,6 +82,28 @@ impl<V: Vector> NeighbourGrid<V> {
         self.periodicity
     }
 
+    /// Whether `x` lies in the nominal domain along every axis that is not periodic (always,
+    /// without a domain).
+    pub fn in_domain(&self, x: V) -> bool {
+        self.domain.is_none_or(|(lo, hi)| {
+            (0..V::DIM).all(|a| {
+                self.periodicity.is_periodic(a) || (x.get(a) >= lo.get(a) && x.get(a) <= hi.get(a))
+            })
+        })
+    }
+
+    /// The nominal domain, for messages.
+    pub fn domain_text(&self) -> String {
+        match self.domain {
+            Some((lo, hi)) => format!(
+                "inside the domain {:?} to {:?}",
+                lo.to_array3(),
+                hi.to_array3()
+            ),
+            None => "anywhere".into(),
+        }
+    }
+
     /// Rebuilds the grid for `pos`. Allocates only when the particle or cell count grows.
     pub fn build(&mut self, pos: &[V]) {
         let n = pos.len();
@@ -89,14 +111,7 @@ impl<V: Vector> NeighbourGrid<V> {
         self.outside = 0;
         let per = self.periodicity;
         if let Some((dmin, dmax)) = self.domain {
-            self.outside = pos
-                .iter()
-                .filter(|x| {
-                    (0..V::DIM).any(|a| {
-                        !per.is_periodic(a) && (x.get(a) < dmin.get(a) || x.get(a) > dmax.get(a))
-                    })
-                })
-                .count();
+            self.outside = pos.iter().filter(|x| !self.in_domain(**x)).count();
             lo = lo.max(dmin);
             hi = hi.min(dmax);
             // No particle inside the domain along an axis: one layer of cells there.

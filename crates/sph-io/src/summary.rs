@@ -69,6 +69,10 @@ pub struct Summary {
     pub phase_seconds: std::collections::BTreeMap<String, f64>,
     /// Particles outside the nominal domain (tank and margin) at the end.
     pub particles_outside_domain: usize,
+    /// The scene's policy for particles leaving the domain (`Keep`, `Remove`, `Stop`).
+    pub leaving_policy: String,
+    /// Fluid particles removed under the `Remove` policy.
+    pub particles_removed: u64,
     /// Bytes per particle (components and contiguous arrays).
     pub bytes_per_particle: f64,
     /// Rayon worker threads.

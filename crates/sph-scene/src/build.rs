@@ -203,6 +203,7 @@ pub fn build_dim<V: Vector>(
         b.insert_resource(RunDirectory(dir.clone()));
     }
     b.set_seed(scene.seed);
+    b.set_leaving_policy(scene.leaving);
     for (i, wall) in scene.walls.iter().enumerate() {
         if let Some(motion) = wall.motion() {
             b.begin_wall_motion(i);

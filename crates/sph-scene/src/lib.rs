@@ -65,6 +65,7 @@
 //!     output: OutputSettings::default(),
 //!     probes: vec![],
 //!     outputs: vec![],
+//!     leaving: LeavingPolicy::Keep,
 //!     seed: 0,
 //!     base_dir: None,
 //! };

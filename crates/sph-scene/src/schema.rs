@@ -61,6 +61,9 @@ pub struct Scene {
     /// Output writers.
     #[serde(default)]
     pub outputs: Vec<OutputModel>,
+    /// What happens to fluid particles that leave the domain (default: kept and counted).
+    #[serde(default)]
+    pub leaving: LeavingPolicy,
     /// Seed of every random number drawn while building (by `Jitter`, say); default 0.
     #[serde(default)]
     pub seed: u64,

@@ -1,0 +1,81 @@
+//! Fluid particles that leave the domain (the tank and its margin, along the axes that are not
+//! periodic) are handled by the scene's [`LeavingPolicy`]: kept and counted, removed and
+//! counted, or the run stops with a diagnosis (step, time, particle, position).
+
+use crate::builder::SimBuilder;
+use crate::diagnostics::{Divergence, RunStatus};
+use crate::neighbours::NeighbourGrid;
+use crate::particles::Particles;
+use crate::schedule::SphSet;
+use crate::simulation::SimClock;
+use crate::vector::Vector;
+use bevy_ecs::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// What happens to a fluid particle outside the domain.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LeavingPolicy {
+    /// It stays in the simulation and is counted (`particles_outside_domain`).
+    #[default]
+    Keep,
+    /// It is removed at the end of the step and counted (`particles_removed`).
+    Remove,
+    /// The run stops with a diagnosis, as for a divergence.
+    Stop,
+}
+
+/// Fluid particles removed so far under [`LeavingPolicy::Remove`].
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RemovedParticles(pub u64);
+
+impl<V: Vector> SimBuilder<V> {
+    /// Sets what happens to fluid particles that leave the domain (default: kept).
+    pub fn set_leaving_policy(&mut self, policy: LeavingPolicy) -> &mut Self {
+        self.insert_resource(RemovedParticles(0));
+        match policy {
+            LeavingPolicy::Keep => self,
+            LeavingPolicy::Remove => self.add_systems(SphSet::Scatter, remove_leaving::<V>),
+            LeavingPolicy::Stop => self.add_systems(SphSet::Diagnostics, stop_on_leaving::<V>),
+        }
+    }
+}
+
+/// Despawns the fluid particles outside the domain (after the scatter; the next gather
+/// re-slots the rest).
+pub fn remove_leaving<V: Vector>(
+    parts: Res<Particles<V>>,
+    grid: Res<NeighbourGrid<V>>,
+    mut removed: ResMut<RemovedParticles>,
+    mut commands: Commands,
+) {
+    for i in 0..parts.n_fluid {
+        if !grid.in_domain(parts.pos[i]) {
+            commands.entity(parts.entity[i]).despawn();
+            removed.0 += 1;
+        }
+    }
+}
+
+/// Stops the run at the first fluid particle (lowest index) outside the domain.
+pub fn stop_on_leaving<V: Vector>(
+    parts: Res<Particles<V>>,
+    grid: Res<NeighbourGrid<V>>,
+    clock: Res<SimClock>,
+    mut status: ResMut<RunStatus>,
+) {
+    if status.diverged.is_some() {
+        return;
+    }
+    if let Some(i) = (0..parts.n_fluid).find(|&i| !grid.in_domain(parts.pos[i])) {
+        status.diverged = Some(Divergence {
+            step: clock.step,
+            time: clock.time,
+            particle: parts.id[i],
+            kind: "fluid",
+            position: parts.pos[i].to_array3(),
+            quantity: "position (left the domain)",
+            value: f64::NAN,
+            accepted: grid.domain_text(),
+        });
+    }
+}
