@@ -1,7 +1,9 @@
-//! Dam break at dx = 0.01 (20,000 fluid particles): the surge front `Z = x/L` against
-//! `T = t sqrt(2g/L)` for T in [0.5, 2.5], against Martin & Moyce 1952 (within 25 %) and the
-//! fronts DualSPHysics and PySPH computed for the same case (within 5 %). PySPH's own run
-//! became unstable at t = 0.48 s (T = 2.13), so it is compared up to there.
+//! Dam break: the surge front `Z = x/L` against `T = t sqrt(2g/L)` for T in [0.5, 2.5],
+//! against Martin & Moyce 1952 (within 25 %) and the fronts DualSPHysics and PySPH computed for
+//! the same case (within 5 %), with each wall method: dynamic boundary particles at dx = 0.01
+//! (20,000 fluid particles, as the peers), generalised walls at dx = 0.02 (5,000, to keep the
+//! test suite within its time). PySPH's own run became unstable at t = 0.48 s (T = 2.13), so
+//! it is compared up to there.
 
 use sph_tests::*;
 
@@ -14,12 +16,28 @@ const G: f64 = 9.81;
     ignore = "validation run: about 5 minutes in release mode, far longer in debug"
 )]
 fn surge_front_matches_experiment_and_peer_codes() {
+    front_within_floors(&["resolution.dx=0.01"]);
+}
+
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "validation run: about a minute in release mode, far longer in debug"
+)]
+fn surge_front_with_generalized_walls_matches_experiment_and_peer_codes() {
+    front_within_floors(&[
+        "resolution.dx=0.02",
+        r#"boundaries=[{"GeneralizedWall": {"slip": "FreeSlip"}}]"#,
+    ]);
+}
+
+fn front_within_floors(overrides: &[&str]) {
     // A little past T = 2.5 so that the front is sampled on both sides of it.
     let t_end = 2.55 / (2.0 * G / L).sqrt();
-    let scene = scene(
-        "dam_break_2d.ron",
-        &["resolution.dx=0.01", &format!("end_time={t_end}")],
-    );
+    let end = format!("end_time={t_end}");
+    let mut sets = overrides.to_vec();
+    sets.push(&end);
+    let scene = scene("dam_break_2d.ron", &sets);
     let (_, log) = run(&scene);
     let ours: Vec<(f64, f64)> = series(&log, "front")
         .iter()
@@ -44,7 +62,7 @@ fn surge_front_matches_experiment_and_peer_codes() {
         }
     }
     println!(
-        "largest front deviation for T in [0.5, 2.5]: Martin & Moyce {:.1} %, DualSPHysics {:.1} %, PySPH {:.1} % (T <= 2.13)",
+        "{overrides:?}: largest front deviation for T in [0.5, 2.5]: Martin & Moyce {:.1} %, DualSPHysics {:.1} %, PySPH {:.1} % (T <= 2.13)",
         100.0 * worst_mm,
         100.0 * worst_dsph,
         100.0 * worst_pysph
