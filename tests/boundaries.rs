@@ -35,8 +35,16 @@ fn a_blob_thrown_at_a_wall_does_not_cross_it() {
             lowest = parts.pos[..nf].iter().map(|x| x.y).fold(lowest, f64::min);
             final_vy = parts.vel[..nf].iter().map(|v| v.y).sum::<f64>() / nf as f64;
         }
-        println!("{boundary}: lowest fluid particle y = {lowest:.5} m, mean vy at the end {final_vy:.3} m/s");
-        assert!(lowest > 0.0, "{boundary}: a fluid particle reached y = {lowest}");
-        assert!(final_vy > 0.0, "{boundary}: the blob did not bounce (mean vy {final_vy})");
+        println!(
+            "{boundary}: lowest fluid particle y = {lowest:.5} m, mean vy at the end {final_vy:.3} m/s"
+        );
+        assert!(
+            lowest > 0.0,
+            "{boundary}: a fluid particle reached y = {lowest}"
+        );
+        assert!(
+            final_vy > 0.0,
+            "{boundary}: the blob did not bounce (mean vy {final_vy})"
+        );
     }
 }

@@ -353,14 +353,20 @@ impl Periodicity {
         self.length.iter().any(|l| *l > 0.0)
     }
 
-    /// The nearest image of the pair vector `r`: `r_a - L_a round(r_a / L_a)` on periodic axes.
+    /// The nearest image of the pair vector `r` on periodic axes: `r_a - L_a` when
+    /// `r_a > L_a / 2`, `r_a + L_a` when `r_a < -L_a / 2` (positions lie within the period, so
+    /// `|r_a| < L_a` and one shift suffices; a branch is far cheaper than `round`).
     #[inline(always)]
     pub fn nearest<V: Vector>(&self, mut r: V) -> V {
         for a in 0..V::DIM {
             let l = self.length[a];
             if l > 0.0 {
                 let x = r.get(a);
-                r.set(a, x - l * (x / l).round());
+                if x > 0.5 * l {
+                    r.set(a, x - l);
+                } else if x < -0.5 * l {
+                    r.set(a, x + l);
+                }
             }
         }
         r
