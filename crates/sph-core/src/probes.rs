@@ -104,13 +104,6 @@ pub struct FrontProbe {
     pub every: Option<f64>,
 }
 
-/// State of the front probe.
-#[derive(Resource, Debug)]
-pub struct FrontState {
-    series: usize,
-    cadence: Cadence,
-}
-
 impl Model for FrontProbe {
     const NAME: &'static str = "Front";
     const SLOT: Slot = Slot::Probe;
@@ -118,29 +111,20 @@ impl Model for FrontProbe {
         check_every(self.every)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        let series = add_series(b, "front", &["t", "x_front"]);
-        let cadence = cadence(b, self.every);
-        b.insert_resource(FrontState { series, cadence });
-        b.add_systems(SphSet::Output, sample_front::<V>);
+        build_scalar_probe::<V, Self>(b, self.every);
         Ok(())
     }
 }
 
-/// Samples the front.
-pub fn sample_front<V: Vector>(
-    parts: Res<Particles<V>>,
-    clock: Res<SimClock>,
-    mut state: ResMut<FrontState>,
-    mut log: ResMut<ProbeLog>,
-) {
-    if !state.cadence.due(clock.time) {
-        return;
+impl ScalarQuantity for FrontProbe {
+    const FILE: &'static str = "front";
+    const COLUMN: &'static str = "x_front";
+    fn value<V: Vector>(parts: &Particles<V>) -> f64 {
+        parts.pos[..parts.n_fluid]
+            .par_iter()
+            .map(|x| x.get(0))
+            .reduce(|| f64::NEG_INFINITY, f64::max)
     }
-    let x = parts.pos[..parts.n_fluid]
-        .par_iter()
-        .map(|x| x.get(0))
-        .reduce(|| f64::NEG_INFINITY, f64::max);
-    log.series[state.series].rows.push(vec![clock.time, x]);
 }
 
 /// Total kinetic energy of the fluid (`kinetic_energy.csv`: `t, e_kin`).
@@ -152,13 +136,6 @@ pub struct KineticEnergyProbe {
     pub every: Option<f64>,
 }
 
-/// State of the kinetic-energy probe.
-#[derive(Resource, Debug)]
-pub struct KineticEnergyState {
-    series: usize,
-    cadence: Cadence,
-}
-
 impl Model for KineticEnergyProbe {
     const NAME: &'static str = "KineticEnergy";
     const SLOT: Slot = Slot::Probe;
@@ -166,11 +143,58 @@ impl Model for KineticEnergyProbe {
         check_every(self.every)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        let series = add_series(b, "kinetic_energy", &["t", "e_kin"]);
-        let cadence = cadence(b, self.every);
-        b.insert_resource(KineticEnergyState { series, cadence });
-        b.add_systems(SphSet::Output, sample_kinetic_energy::<V>);
+        build_scalar_probe::<V, Self>(b, self.every);
         Ok(())
+    }
+}
+
+impl ScalarQuantity for KineticEnergyProbe {
+    const FILE: &'static str = "kinetic_energy";
+    const COLUMN: &'static str = "e_kin";
+    fn value<V: Vector>(parts: &Particles<V>) -> f64 {
+        kinetic_energy(parts)
+    }
+}
+
+/// A probe of one number computed from the particle arrays (`FILE.csv`: `t, COLUMN`).
+pub trait ScalarQuantity: Send + Sync + 'static {
+    /// File stem of the series.
+    const FILE: &'static str;
+    /// Name of the value's column.
+    const COLUMN: &'static str;
+    /// The value for the current state.
+    fn value<V: Vector>(parts: &Particles<V>) -> f64;
+}
+
+/// The series and cadence of the scalar probe `Q`.
+#[derive(Resource, Debug)]
+pub struct ScalarProbeState<Q> {
+    series: usize,
+    cadence: Cadence,
+    _quantity: std::marker::PhantomData<Q>,
+}
+
+fn build_scalar_probe<V: Vector, Q: ScalarQuantity>(b: &mut SimBuilder<V>, every: Option<f64>) {
+    let series = add_series(b, Q::FILE, &["t", Q::COLUMN]);
+    let cadence = cadence(b, every);
+    b.insert_resource(ScalarProbeState::<Q> {
+        series,
+        cadence,
+        _quantity: std::marker::PhantomData,
+    });
+    b.add_systems(SphSet::Output, sample_scalar::<V, Q>);
+}
+
+/// Samples the scalar probe `Q` when it is due.
+pub fn sample_scalar<V: Vector, Q: ScalarQuantity>(
+    parts: Res<Particles<V>>,
+    clock: Res<SimClock>,
+    mut state: ResMut<ScalarProbeState<Q>>,
+    mut log: ResMut<ProbeLog>,
+) {
+    if state.cadence.due(clock.time) {
+        let value = Q::value(&parts);
+        log.series[state.series].rows.push(vec![clock.time, value]);
     }
 }
 
@@ -184,19 +208,6 @@ pub fn kinetic_energy<V: Vector>(parts: &Particles<V>) -> f64 {
         .sum()
 }
 
-/// Samples the kinetic energy.
-pub fn sample_kinetic_energy<V: Vector>(
-    parts: Res<Particles<V>>,
-    clock: Res<SimClock>,
-    mut state: ResMut<KineticEnergyState>,
-    mut log: ResMut<ProbeLog>,
-) {
-    if state.cadence.due(clock.time) {
-        let e = kinetic_energy(&parts);
-        log.series[state.series].rows.push(vec![clock.time, e]);
-    }
-}
-
 /// Largest fluid speed (`max_speed.csv`: `t, v_max`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -206,13 +217,6 @@ pub struct MaxSpeedProbe {
     pub every: Option<f64>,
 }
 
-/// State of the max-speed probe.
-#[derive(Resource, Debug)]
-pub struct MaxSpeedState {
-    series: usize,
-    cadence: Cadence,
-}
-
 impl Model for MaxSpeedProbe {
     const NAME: &'static str = "MaxSpeed";
     const SLOT: Slot = Slot::Probe;
@@ -220,29 +224,20 @@ impl Model for MaxSpeedProbe {
         check_every(self.every)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        let series = add_series(b, "max_speed", &["t", "v_max"]);
-        let cadence = cadence(b, self.every);
-        b.insert_resource(MaxSpeedState { series, cadence });
-        b.add_systems(SphSet::Output, sample_max_speed::<V>);
+        build_scalar_probe::<V, Self>(b, self.every);
         Ok(())
     }
 }
 
-/// Samples the largest fluid speed.
-pub fn sample_max_speed<V: Vector>(
-    parts: Res<Particles<V>>,
-    clock: Res<SimClock>,
-    mut state: ResMut<MaxSpeedState>,
-    mut log: ResMut<ProbeLog>,
-) {
-    if state.cadence.due(clock.time) {
-        let v2 = parts.vel[..parts.n_fluid]
+impl ScalarQuantity for MaxSpeedProbe {
+    const FILE: &'static str = "max_speed";
+    const COLUMN: &'static str = "v_max";
+    fn value<V: Vector>(parts: &Particles<V>) -> f64 {
+        parts.vel[..parts.n_fluid]
             .par_iter()
             .map(|v| v.length_squared())
-            .reduce(|| 0.0, f64::max);
-        log.series[state.series]
-            .rows
-            .push(vec![clock.time, v2.sqrt()]);
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
     }
 }
 

@@ -48,7 +48,9 @@
 //!         viscosity: None,
 //!     }],
 //!     gravity: Some(vec![0.0, -9.81]),
-//!     tank: TankSpec { min: vec![0.0, 0.0], max: vec![1.0, 1.0], open_top: true },
+//!     tank: TankSpec {
+//!         min: vec![0.0, 0.0], max: vec![1.0, 1.0], open_top: true, periodic: vec![],
+//!     },
 //!     blocks: vec![Block::Box {
 //!         min: vec![0.0, 0.0], max: vec![1.0, 0.5], material: None, initial: vec![],
 //!     }],
