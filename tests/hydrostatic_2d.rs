@@ -1,6 +1,6 @@
 //! Still water 1.0 m deep (`scenes/hydrostatic_2d.ron`), with each wall method: after 2 s of
-//! settling the pressure probed 0.1 m above the bottom is within 3 % of `rho0 g (H - 0.1)`,
-//! and the largest speed is below 1 % of c0.
+//! settling the pressure probed at y = 0.1, 0.2, ..., 0.9 m is within 2 % (relative L2) of
+//! `rho0 g (H - y)`, and the largest speed is below 1 % of c0.
 
 use glam::DVec2;
 use sph_core::prelude::*;
@@ -24,10 +24,20 @@ fn settles_with(boundary: &str) {
     let sph_scene::AnySimulation::Two(sim) = sim else {
         panic!("a 2D scene")
     };
-    let rows = series(&log, "p_bottom");
-    let last = rows.last().expect("samples");
-    let expected = 1000.0 * 9.81 * (1.0 - 0.1);
-    let error = (last[1] - expected).abs() / expected;
+    // The profile at y = 0.1, 0.2, ..., 0.9 against rho0 g (H - y).
+    let names = [
+        "p_bottom", "p_020", "p_030", "p_040", "p_050", "p_060", "p_070", "p_080", "p_090",
+    ];
+    let (mut num, mut den) = (0.0, 0.0);
+    let mut last = vec![];
+    for (k, name) in names.iter().enumerate() {
+        let y = 0.1 * (k + 1) as f64;
+        last = series(&log, name).last().expect("samples").clone();
+        let expected = 1000.0 * 9.81 * (1.0 - y);
+        num += (last[1] - expected).powi(2);
+        den += expected * expected;
+    }
+    let error = (num / den).sqrt();
     let parts = sim.world().resource::<Particles<DVec2>>();
     let c0 = sim.world().resource::<FluidProperties>().sound_speed;
     let vmax = parts.vel[..parts.n_fluid]
@@ -35,16 +45,15 @@ fn settles_with(boundary: &str) {
         .map(|v| v.length())
         .fold(0.0, f64::max);
     println!(
-        "{boundary}: t = {:.3} s: p = {:.1} Pa against {expected:.1} Pa ({:.2} %), max speed {vmax:.4} m/s = {:.3} % of c0",
+        "{boundary}: t = {:.3} s: pressure profile L2 error {:.2} %, max speed {vmax:.4} m/s = {:.3} % of c0",
         last[0],
-        last[1],
         100.0 * error,
         100.0 * vmax / c0
     );
     assert!((last[0] - 2.0).abs() < 1e-9);
     assert!(
-        error < 0.03,
-        "{boundary}: bottom pressure off by {:.2} %",
+        error < 0.02,
+        "{boundary}: pressure profile off by {:.2} % (L2)",
         100.0 * error
     );
     assert!(
