@@ -484,3 +484,47 @@ fn particles_leaving_the_domain_follow_the_scenes_policy() {
     );
     assert_eq!(summary(&out)["status"], "diverged");
 }
+
+#[test]
+fn zero_one_and_two_particles_are_defined() {
+    rejects(
+        &SCENE.replace(
+            "blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.3])]",
+            "blocks: []",
+        ),
+        &[],
+        &["blocks", "at least one fluid particle"],
+    );
+    rejects(
+        &SCENE.replace("max: [0.5, 0.3]", "max: [0.5, 0.02]"),
+        &[],
+        &["blocks", "no fluid particle"],
+    );
+    // One particle, then two side by side, dropped from 0.3 m: they fall, meet the floor and
+    // stay in the tank; every probe value but the point pressure (NaN where no fluid is near
+    // the probe) is finite.
+    for (max, n) in [("[0.05, 0.35]", 1), ("[0.1, 0.35]", 2)] {
+        let text = SCENE
+            .replace(
+                "blocks: [Box(min: [0.0, 0.0], max: [0.5, 0.3])]",
+                &format!("blocks: [Box(min: [0.0, 0.3], max: {max})]"),
+            )
+            .replace("end_time: 0.02", "end_time: 0.4");
+        let (_d, out, o) = run_text(&text, &["--quiet"]);
+        assert_eq!(o.status.code(), Some(0), "{n} particles: {}", stderr(&o));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(s["fluid_particles"], n);
+        assert_eq!(s["status"], "completed");
+        assert_eq!(s["particles_outside_domain"], 0);
+        for probe in ["front", "kinetic_energy"] {
+            let csv =
+                std::fs::read_to_string(out.join("probes").join(format!("{probe}.csv"))).unwrap();
+            for line in csv.lines().skip(1) {
+                let v: f64 = line.split(',').nth(1).unwrap().parse().unwrap();
+                assert!(v.is_finite(), "{n} particles: {probe} = {v}");
+            }
+        }
+    }
+}

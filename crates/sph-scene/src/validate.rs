@@ -287,6 +287,16 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             model_check(prefix, &motion.0)?;
         }
     }
+    if crate::build::derive(scene)?.fluid_particles == 0 {
+        return Err(SceneError::invalid(
+            "blocks",
+            format!("{} blocks with no fluid particle", scene.blocks.len()),
+            format!(
+                "at least one fluid particle (a block holds the lattice points (i + 1/2) dx = {} m inside it)",
+                scene.resolution.dx
+            ),
+        ));
+    }
     positive("end_time", scene.end_time)?;
     positive("output.interval", scene.output.interval)?;
     match scene.time_step {
