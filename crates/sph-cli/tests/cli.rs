@@ -528,3 +528,42 @@ fn zero_one_and_two_particles_are_defined() {
         }
     }
 }
+
+#[test]
+fn csv_frames_hold_the_same_state_as_the_vtk_frames() {
+    let (_d, out, o) = run_text(
+        &SCENE.replace("outputs: [Vtk()]", "outputs: [Vtk(), Csv()]"),
+        &["--quiet"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let frames = pvd_frames(&out);
+    assert_eq!(frames.len(), 3);
+    let piece = read_vtu(frames.last().unwrap());
+    let csv = std::fs::read_to_string(out.join("frames_csv/frame_000002.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("id,kind,material,x,y,u,v,rho,p"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), piece.num_points());
+    let scalars = |name: &str| -> Vec<f64> {
+        let a = piece.data.point.iter().find(|a| a.name() == name).unwrap();
+        match a {
+            vtkio::model::Attribute::DataArray(d) => d.data.clone().cast_into::<f64>().unwrap(),
+            _ => panic!("{name}: a data array expected"),
+        }
+    };
+    let (ids, rho, p) = (scalars("id"), scalars("density"), scalars("pressure"));
+    let points = piece.points.cast_into::<f64>().unwrap();
+    // The CSV is in id order; the VTK file in array order.
+    for (k, id) in ids.iter().enumerate() {
+        let row = &rows[*id as usize];
+        assert_eq!(row[0], *id);
+        assert_eq!(
+            (row[3], row[4]),
+            (points[3 * k], points[3 * k + 1]),
+            "position of {id}"
+        );
+        assert_eq!((row[7], row[8]), (rho[k], p[k]), "state of {id}");
+    }
+}

@@ -1,15 +1,18 @@
 //! # sph-io
 //!
-//! What a run writes: VTK XML frames and a `.pvd` collection for ParaView ([`vtk`]), probe
+//! What a run writes: VTK XML frames and a `.pvd` collection for ParaView ([`vtk`]), CSV
+//! frames ([`csv_frames`]), probe
 //! series as CSV ([`probe_csv`]) and `summary.json` ([`summary`]). Every file is written
 //! atomically or appended and flushed, so nothing already written is lost when a run stops.
 
 pub mod atomic;
+pub mod csv_frames;
 pub mod probe_csv;
 pub mod status;
 pub mod summary;
 pub mod vtk;
 
+pub use csv_frames::CsvOutput;
 pub use status::OutputStatus;
 pub use summary::Summary;
 pub use vtk::VtkOutput;
@@ -22,7 +25,7 @@ use std::path::PathBuf;
 
 /// Registers the output models of this crate.
 pub fn register(r: &mut Registry) {
-    r.register::<VtkOutput>();
+    r.register::<VtkOutput>().register::<CsvOutput>();
 }
 
 /// Adds the probe CSV writer, writing under `run_dir`, as the last output system.

@@ -44,15 +44,7 @@ impl Model for VtkOutput {
         }
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        let world = b.world_mut();
-        let Some(dir) = world.get_resource::<RunDirectory>().map(|d| d.0.clone()) else {
-            return Err(BuildError::Requires {
-                model: "Vtk output".into(),
-                needs: "a run directory".into(),
-            });
-        };
-        let every = self.every.unwrap_or(world.resource::<OutputInterval>().0);
-        world.get_resource_or_insert_with(OutputStatus::default);
+        let (dir, every) = frame_output(b, "Vtk output", self.every)?;
         b.insert_resource(VtkSeries {
             dir,
             cadence: Cadence::new(every),
@@ -61,6 +53,25 @@ impl Model for VtkOutput {
         b.add_systems(SphSet::Output, write_vtk_frame::<V>);
         Ok(())
     }
+}
+
+/// The run directory and interval of a frame writer (`every`, or the scene's output
+/// interval); makes sure the output status exists.
+pub fn frame_output<V: Vector>(
+    b: &mut SimBuilder<V>,
+    model: &str,
+    every: Option<f64>,
+) -> Result<(PathBuf, f64), BuildError> {
+    let world = b.world_mut();
+    let Some(dir) = world.get_resource::<RunDirectory>().map(|d| d.0.clone()) else {
+        return Err(BuildError::Requires {
+            model: model.into(),
+            needs: "a run directory".into(),
+        });
+    };
+    let every = every.unwrap_or(world.resource::<OutputInterval>().0);
+    world.get_resource_or_insert_with(OutputStatus::default);
+    Ok((dir, every))
 }
 
 /// The `.vtu` document of the current particle state.

@@ -1,0 +1,112 @@
+//! CSV frames, for post-processing with pandas or a spreadsheet: `frames_csv/frame_NNNNNN.csv`,
+//! one row per particle in id order, with the columns
+//! `id,kind,material,x,y(,z),u,v(,w),rho,p` (`kind` 0 fluid, 1 wall). Numbers are written in
+//! Rust's shortest round-trip form, so reading them back gives the same `f64`. Each file is
+//! written atomically.
+
+use crate::atomic::write_atomic;
+use crate::status::OutputStatus;
+use crate::vtk::frame_output;
+use bevy_ecs::prelude::*;
+use serde::{Deserialize, Serialize};
+use sph_core::builder::SimBuilder;
+use sph_core::model::{BuildError, Model, ParamError, Slot};
+use sph_core::particles::Particles;
+use sph_core::probes::Cadence;
+use sph_core::schedule::SphSet;
+use sph_core::simulation::SimClock;
+use sph_core::vector::Vector;
+use std::fmt::Write;
+use std::path::PathBuf;
+
+/// CSV frames every `every` seconds (default: the scene's output interval).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CsvOutput {
+    /// Interval (s).
+    #[serde(default)]
+    pub every: Option<f64>,
+}
+
+/// Where and when CSV frames are written, and how many so far.
+#[derive(Resource, Debug)]
+pub struct CsvFrames {
+    dir: PathBuf,
+    cadence: Cadence,
+    written: usize,
+    order: Vec<usize>,
+    text: String,
+}
+
+impl Model for CsvOutput {
+    const NAME: &'static str = "Csv";
+    const SLOT: Slot = Slot::Output;
+    fn validate(&self) -> Result<(), ParamError> {
+        match self.every {
+            Some(e) => ParamError::check_above("every", e, 0.0),
+            None => Ok(()),
+        }
+    }
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        let (dir, every) = frame_output(b, "Csv output", self.every)?;
+        b.insert_resource(CsvFrames {
+            dir,
+            cadence: Cadence::new(every),
+            written: 0,
+            order: Vec::new(),
+            text: String::new(),
+        });
+        b.add_systems(SphSet::Output, write_csv_frame::<V>);
+        Ok(())
+    }
+}
+
+/// The CSV text of the current state into `text` (rows in id order, `order` reused).
+pub fn frame_csv<V: Vector>(parts: &Particles<V>, order: &mut Vec<usize>, text: &mut String) {
+    let axes = ["x", "y", "z"];
+    let vel = ["u", "v", "w"];
+    text.clear();
+    text.push_str("id,kind,material");
+    for a in &axes[..V::DIM] {
+        text.push(',');
+        text.push_str(a);
+    }
+    for a in &vel[..V::DIM] {
+        text.push(',');
+        text.push_str(a);
+    }
+    text.push_str(",rho,p\n");
+    order.clear();
+    order.extend(0..parts.len());
+    order.sort_unstable_by_key(|&i| parts.id[i]);
+    for &i in order.iter() {
+        let kind = if parts.is_fluid(i) { 0 } else { 1 };
+        let _ = write!(text, "{},{kind},{}", parts.id[i], parts.material_of(i));
+        for a in 0..V::DIM {
+            let _ = write!(text, ",{}", parts.pos[i].get(a));
+        }
+        for a in 0..V::DIM {
+            let _ = write!(text, ",{}", parts.vel[i].get(a));
+        }
+        let _ = writeln!(text, ",{},{}", parts.rho[i], parts.p[i]);
+    }
+}
+
+/// Writes a frame when one is due.
+pub fn write_csv_frame<V: Vector>(
+    parts: Res<Particles<V>>,
+    clock: Res<SimClock>,
+    mut frames: ResMut<CsvFrames>,
+    mut status: ResMut<OutputStatus>,
+) {
+    if status.error.is_some() || !frames.cadence.due(clock.time) {
+        return;
+    }
+    let f = &mut *frames;
+    frame_csv(&parts, &mut f.order, &mut f.text);
+    let path = f.dir.join(format!("frames_csv/frame_{:06}.csv", f.written));
+    match write_atomic(&path, f.text.as_bytes()) {
+        Ok(()) => f.written += 1,
+        Err(e) => status.fail(&path, e),
+    }
+}
