@@ -66,6 +66,9 @@ pub struct RunArgs {
     /// Print nothing but errors.
     #[arg(long)]
     quiet: bool,
+    /// Replace the output of another scene found in the output folder.
+    #[arg(long)]
+    overwrite: bool,
 }
 
 /// Arguments of `sph inspect`.

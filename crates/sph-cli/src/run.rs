@@ -32,6 +32,67 @@ fn output_dir(args: &RunArgs, scene: &Scene) -> PathBuf {
     Path::new("out").join(stem)
 }
 
+/// What a run writes into its folder (and removes there before it starts).
+const RUN_OUTPUTS: [&str; 5] = [
+    "summary.json",
+    "frames.pvd",
+    "frames",
+    "frames_csv",
+    "probes",
+];
+
+/// The scene of a summary, without what may change between runs of the same scene (the end
+/// time and where the output goes).
+fn scene_identity(mut resolved: serde_json::Value) -> serde_json::Value {
+    if let Some(map) = resolved.as_object_mut() {
+        map.remove("end_time");
+        map.remove("output");
+    }
+    resolved
+}
+
+/// Refuses a folder that holds the output of another scene (unless `overwrite`), then
+/// removes the previous output of a run there, so that no stale frame or sample stays.
+fn prepare_output_dir(dir: &Path, scene: &Scene, overwrite: bool) -> Result<(), String> {
+    let present: Vec<&str> = RUN_OUTPUTS
+        .into_iter()
+        .filter(|name| dir.join(name).exists())
+        .collect();
+    if present.is_empty() {
+        return Ok(());
+    }
+    if !overwrite {
+        let ours = serde_json::to_value(scene).map(scene_identity).ok();
+        let theirs = std::fs::read_to_string(dir.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .map(|s| scene_identity(s["resolved_scene"].clone()));
+        if theirs.is_none() || theirs != ours {
+            return Err(format!(
+                "the output folder {} holds the output of {} ({}); choose another --out or pass --overwrite",
+                dir.display(),
+                if theirs.is_none() {
+                    "a run without a readable summary.json"
+                } else {
+                    "another scene"
+                },
+                present.join(", ")
+            ));
+        }
+    }
+    for name in present {
+        let path = dir.join(name);
+        let removed = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed
+            .map_err(|e| format!("cannot remove the previous output {}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
 /// Runs a scene to its end time; see the crate documentation for exit codes.
 pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
     let start = Instant::now();
@@ -57,6 +118,9 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
         }
     }
     let dir = output_dir(args, &scene);
+    if let Err(e) = prepare_output_dir(&dir, &scene, args.overwrite) {
+        return bad_input(e);
+    }
     let opts = BuildOptions {
         run_dir: Some(dir.clone()),
     };

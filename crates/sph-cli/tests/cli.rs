@@ -567,3 +567,49 @@ fn csv_frames_hold_the_same_state_as_the_vtk_frames() {
         assert_eq!((row[7], row[8]), (rho[k], p[k]), "state of {id}");
     }
 }
+
+#[test]
+fn a_folder_with_another_scenes_output_is_refused_unless_told_to_overwrite() {
+    let (dir, out, o) = run_text(SCENE, &["--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let scene = dir.path().join("bad.ron");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        sph(&args)
+    };
+    let summary = || -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    };
+    // The same scene again (a longer run is the same scene): allowed, the old output replaced.
+    let again = run(&["--end", "0.01"]);
+    assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
+    assert_eq!(pvd_frames(&out).len(), 2);
+    assert!(
+        !out.join("frames/frame_000002.vtu").exists(),
+        "a stale frame was left"
+    );
+    // Another scene: refused, nothing touched.
+    let other = run(&["--set", "resolution.dx=0.025"]);
+    assert_eq!(other.status.code(), Some(2));
+    let err = stderr(&other);
+    assert!(
+        err.contains("another scene") && err.contains("--overwrite"),
+        "{err}"
+    );
+    assert_eq!(summary()["resolved_scene"]["resolution"]["dx"], 0.05);
+    let forced = run(&["--set", "resolution.dx=0.025", "--overwrite"]);
+    assert_eq!(forced.status.code(), Some(0), "{}", stderr(&forced));
+    assert_eq!(summary()["resolved_scene"]["resolution"]["dx"], 0.025);
+    // Output without a summary (a run killed early, or someone else's files): refused.
+    std::fs::remove_file(out.join("summary.json")).unwrap();
+    let orphan = run(&[]);
+    assert_eq!(orphan.status.code(), Some(2));
+    assert!(stderr(&orphan).contains("without a readable summary.json"));
+}
