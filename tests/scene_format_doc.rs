@@ -36,6 +36,7 @@ const SCENES: [&str; 2] = [
         outputs: [Vtk(every: 0.1), Csv(every: 0.1)],
         seed: 3,
         leaving: Remove,
+        limits: (max_particles: 1000000),
     )"#,
     r#"(
         dimension: 3,

@@ -613,3 +613,31 @@ fn a_folder_with_another_scenes_output_is_refused_unless_told_to_overwrite() {
     assert_eq!(orphan.status.code(), Some(2));
     assert!(stderr(&orphan).contains("without a readable summary.json"));
 }
+
+#[test]
+fn a_scene_too_large_for_the_machine_is_refused_before_allocation() {
+    // 1.5e11 particles: refused at once by the default cap (available memory), with the
+    // estimate, nothing allocated or written.
+    let started = std::time::Instant::now();
+    rejects(
+        SCENE,
+        &["--set", "resolution.dx=1e-6"],
+        &[
+            "blocks = up to 1.500e11 fluid particles",
+            "GiB available memory",
+        ],
+    );
+    assert!(
+        started.elapsed().as_secs() < 10,
+        "the refusal took {:?}",
+        started.elapsed()
+    );
+    // A configured cap: 60 particles pass a cap of 60 and not one of 59.
+    rejects(
+        SCENE,
+        &["--set", "limits.max_particles=59"],
+        &["at most 59 particles (limits.max_particles)"],
+    );
+    let (_d, _out, o) = run_text(SCENE, &["--quiet", "--set", "limits.max_particles=60"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}

@@ -67,6 +67,18 @@ impl Block {
         })
     }
 
+    /// An upper bound of the block's particle count, computed without creating them: the
+    /// lattice points of its bounding box (or the lines of its file).
+    pub fn estimate_count(&self, dx: f64, dim: usize, base: &Path) -> Result<f64, SceneError> {
+        if let Block::Particles { file, .. } = self {
+            return Ok(read_particle_file(&resolve(base, file), dim)?.len() as f64);
+        }
+        let (min, max) = self.bounds(dim, base)?;
+        Ok((0..dim)
+            .map(|a| ((max[a] - min[a]) / dx + 1e-9).floor().max(0.0))
+            .product())
+    }
+
     /// The particles of the block on the lattice of spacing `dx` (or from its file).
     pub fn seeds(&self, dx: f64, dim: usize, base: &Path) -> Result<Vec<Vec<f64>>, SceneError> {
         let inside: Inside = match self {

@@ -67,6 +67,7 @@
 //!     output: OutputSettings::default(),
 //!     probes: vec![],
 //!     outputs: vec![],
+//!     limits: Limits::default(),
 //!     leaving: LeavingPolicy::Keep,
 //!     seed: 0,
 //!     base_dir: None,

@@ -61,6 +61,9 @@ pub struct Scene {
     /// Output writers.
     #[serde(default)]
     pub outputs: Vec<OutputModel>,
+    /// Limits that protect the machine.
+    #[serde(default)]
+    pub limits: Limits,
     /// What happens to fluid particles that leave the domain (default: kept and counted).
     #[serde(default)]
     pub leaving: LeavingPolicy,
@@ -84,6 +87,54 @@ impl Scene {
 
 fn default_eos() -> EosModel {
     Tait::default().into()
+}
+
+/// Limits checked before anything is allocated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// Most fluid particles a scene may create; by default the machine's available memory
+    /// over [`BYTES_PER_PARTICLE_2D`] or [`BYTES_PER_PARTICLE_3D`].
+    #[serde(default)]
+    pub max_particles: Option<u64>,
+}
+
+/// Memory a 2D particle needs at run time, components, arrays and about 30 neighbours in the
+/// neighbour list included (bytes; a generous estimate).
+pub const BYTES_PER_PARTICLE_2D: u64 = 1024;
+/// The same in 3D (about 200 neighbours).
+pub const BYTES_PER_PARTICLE_3D: u64 = 4096;
+
+impl Limits {
+    /// The particle cap for a scene of dimension `dim`: `max_particles`, or the available
+    /// memory (`MemAvailable` of `/proc/meminfo`, 8 GiB where that cannot be read) over the
+    /// memory per particle.
+    pub fn particle_cap(&self, dim: usize) -> (u64, String) {
+        if let Some(n) = self.max_particles {
+            return (n, "limits.max_particles".into());
+        }
+        let available = available_memory().unwrap_or(8 << 30);
+        let per = if dim == 3 {
+            BYTES_PER_PARTICLE_3D
+        } else {
+            BYTES_PER_PARTICLE_2D
+        };
+        (
+            available / per,
+            format!(
+                "the default: {:.1} GiB available memory at {per} bytes per particle; set limits.max_particles to change it",
+                available as f64 / (1u64 << 30) as f64
+            ),
+        )
+    }
+}
+
+/// `MemAvailable` of `/proc/meminfo` in bytes, where there is one.
+fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
 }
 
 /// Particle spacing and smoothing length.

@@ -287,6 +287,22 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             model_check(prefix, &motion.0)?;
         }
     }
+    let estimate: f64 = scene
+        .blocks
+        .iter()
+        .map(|b| b.estimate_count(scene.resolution.dx, dim, scene.base()))
+        .sum::<Result<f64, _>>()?;
+    let (cap, why) = scene.limits.particle_cap(dim);
+    if estimate > cap as f64 {
+        return Err(SceneError::invalid(
+            "blocks",
+            format!(
+                "up to {estimate:.3e} fluid particles at dx = {}",
+                scene.resolution.dx
+            ),
+            format!("at most {cap} particles ({why})"),
+        ));
+    }
     if crate::build::derive(scene)?.fluid_particles == 0 {
         return Err(SceneError::invalid(
             "blocks",
