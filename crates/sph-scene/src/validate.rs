@@ -303,6 +303,30 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             format!("at most {cap} particles ({why})"),
         ));
     }
+    // Building walls visits every lattice point of the tank's box and of each wall box: bound
+    // that work too (a tank 1e300 m wide would never finish).
+    let dx = scene.resolution.dx;
+    let points = |min: &[f64], max: &[f64]| -> f64 {
+        (0..dim)
+            .map(|a| ((max[a] - min[a]) / dx + 7.0).max(1.0))
+            .product()
+    };
+    let mut visited = points(&scene.tank.min, &scene.tank.max);
+    for wall in &scene.walls {
+        if let WallSolid::Box { min, max, .. } = wall {
+            visited += points(min, max);
+        }
+    }
+    let budget = 64.0 * cap as f64;
+    if !(visited <= budget) {
+        return Err(SceneError::invalid(
+            "tank",
+            format!("{visited:.3e} lattice points at dx = {dx} (with the wall boxes)"),
+            format!(
+                "at most {budget:.3e} (64 times the particle cap, {why}): building the walls visits them all"
+            ),
+        ));
+    }
     if crate::build::derive(scene)?.fluid_particles == 0 {
         return Err(SceneError::invalid(
             "blocks",
