@@ -318,7 +318,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         }
     }
     let budget = 64.0 * cap as f64;
-    if !(visited <= budget) {
+    if visited.is_nan() || visited > budget {
         return Err(SceneError::invalid(
             "tank",
             format!("{visited:.3e} lattice points at dx = {dx} (with the wall boxes)"),
