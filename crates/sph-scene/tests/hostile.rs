@@ -188,7 +188,7 @@ proptest! {
         let spans = number_spans(TEXT);
         let mut text = TEXT.to_string();
         let mut chosen: Vec<(usize, String)> = picks.into_iter().map(|(k, v)| (k % spans.len(), v)).collect();
-        chosen.sort_by(|a, b| b.0.cmp(&a.0));
+        chosen.sort_by_key(|c| std::cmp::Reverse(c.0));
         chosen.dedup_by_key(|c| c.0);
         for (k, value) in chosen {
             let (start, end) = spans[k];
