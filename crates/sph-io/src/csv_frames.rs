@@ -6,7 +6,7 @@
 
 use crate::atomic::write_atomic;
 use crate::status::OutputStatus;
-use crate::vtk::frame_output;
+use crate::vtk::{check_frame_interval, frame_output};
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_core::builder::SimBuilder;
@@ -42,10 +42,7 @@ impl Model for CsvOutput {
     const NAME: &'static str = "Csv";
     const SLOT: Slot = Slot::Output;
     fn validate(&self) -> Result<(), ParamError> {
-        match self.every {
-            Some(e) => ParamError::check_above("every", e, 0.0),
-            None => Ok(()),
-        }
+        check_frame_interval(self.every)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
         let (dir, every) = frame_output(b, "Csv output", self.every)?;

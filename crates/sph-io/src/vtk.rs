@@ -38,10 +38,7 @@ impl Model for VtkOutput {
     const NAME: &'static str = "Vtk";
     const SLOT: Slot = Slot::Output;
     fn validate(&self) -> Result<(), ParamError> {
-        match self.every {
-            Some(e) => ParamError::check_above("every", e, 0.0),
-            None => Ok(()),
-        }
+        check_frame_interval(self.every)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
         let (dir, every) = frame_output(b, "Vtk output", self.every)?;
@@ -52,6 +49,14 @@ impl Model for VtkOutput {
         });
         b.add_systems(SphSet::Output, write_vtk_frame::<V>);
         Ok(())
+    }
+}
+
+/// Checks a frame writer's optional interval `every` (finite and > 0 when set).
+pub fn check_frame_interval(every: Option<f64>) -> Result<(), ParamError> {
+    match every {
+        Some(e) => ParamError::check_above("every", e, 0.0),
+        None => Ok(()),
     }
 }
 
