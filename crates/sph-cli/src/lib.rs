@@ -1,6 +1,6 @@
 //! # sph-cli
 //!
-//! The `sph` command: `run`, `check` and `inspect` a scene. A user crate that adds models
+//! The `sph` command: `run`, `check` and `inspect` a scene, `validate` the solver. A user crate that adds models
 //! makes its own command with them:
 //!
 //! ```no_run
@@ -9,12 +9,13 @@
 //! std::process::ExitCode::from(sph_cli::main_with(registry));
 //! ```
 //!
-//! Exit codes: 0 when the command succeeds, 1 when a run diverges (with a diagnosis), 2 for
-//! bad input (nothing is written then).
+//! Exit codes: 0 when the command succeeds, 1 when a run diverges (with a diagnosis) or a
+//! validation check fails, 2 for bad input (nothing is written then).
 
 mod inspect;
 mod progress;
 mod run;
+mod validate;
 
 use clap::{Args, Parser, Subcommand};
 use sph_core::model::Registry;
@@ -37,6 +38,8 @@ enum Command {
     Check(SceneArgs),
     /// Print the resolved schedule, the components per particle and bytes per particle.
     Inspect(InspectArgs),
+    /// Run the validation suite; write DIR/report.md and its plots.
+    Validate(validate::ValidateArgs),
 }
 
 /// A scene and overrides of its fields.
@@ -102,6 +105,7 @@ pub fn main_with(registry: Registry) -> ExitCode {
         Command::Run(args) => run::run(&args, &registry),
         Command::Check(args) => inspect::check(&args, &registry),
         Command::Inspect(args) => inspect::inspect(&args, &registry),
+        Command::Validate(args) => validate::validate(&args),
     };
     ExitCode::from(code)
 }

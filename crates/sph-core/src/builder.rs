@@ -419,6 +419,11 @@ impl<V: Vector> SimBuilder<V> {
         self.seed
     }
 
+    /// The positions of the fluid particles added so far.
+    pub fn fluid_positions(&self) -> impl Iterator<Item = V> + '_ {
+        self.fluid.iter().map(|p| p.pos)
+    }
+
     /// The fluid particles of the block added last by [`Self::add_block`].
     pub fn block_mut(&mut self) -> &mut [ParticleInit<V>] {
         &mut self.fluid[self.block_start..]

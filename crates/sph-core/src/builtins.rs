@@ -4,7 +4,7 @@ use crate::model::Registry;
 
 /// Registers every model of `sph-core`.
 pub fn register(r: &mut Registry) {
-    use crate::boundary::{DynamicBoundary, GeneralizedWall};
+    use crate::boundary::{DynamicBoundary, GeneralizedWall, MonaghanKajtar};
     use crate::density::{ContinuityDensity, SummationDensity};
     use crate::eos::Tait;
     use crate::forces::{ArtificialViscosity, LaminarViscosity, PressureGradient};
@@ -21,6 +21,7 @@ pub fn register(r: &mut Registry) {
         .register::<LaminarViscosity>()
         .register::<DynamicBoundary>()
         .register::<GeneralizedWall>()
+        .register::<MonaghanKajtar>()
         .register::<ExplicitEuler>()
         .register::<Leapfrog>()
         .register::<Symplectic>()
@@ -29,6 +30,7 @@ pub fn register(r: &mut Registry) {
         .register::<PointPressureProbe>()
         .register::<MaxSpeedProbe>()
         .register::<VelocityLineProbe>()
+        .register::<crate::height_gauge::HeightGaugeProbe>()
         .register::<UniformVelocity>()
         .register::<TaylorGreen>()
         .register::<Jitter>()

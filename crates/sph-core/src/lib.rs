@@ -18,6 +18,7 @@ pub mod diagnostics;
 pub mod domain;
 pub mod eos;
 pub mod forces;
+pub mod height_gauge;
 pub mod initial;
 pub mod integrate;
 pub mod kernel;

@@ -77,19 +77,19 @@ impl Cadence {
     }
 }
 
-fn check_every(every: Option<f64>) -> Result<(), ParamError> {
+pub(crate) fn check_every(every: Option<f64>) -> Result<(), ParamError> {
     match every {
         Some(e) => ParamError::check_range("every", e, 0.0, f64::INFINITY),
         None => Ok(()),
     }
 }
 
-fn cadence<V: Vector>(b: &mut SimBuilder<V>, every: Option<f64>) -> Cadence {
+pub(crate) fn cadence<V: Vector>(b: &mut SimBuilder<V>, every: Option<f64>) -> Cadence {
     let default = b.world_mut().resource::<OutputInterval>().0;
     Cadence::new(every.unwrap_or(default))
 }
 
-fn add_series<V: Vector>(b: &mut SimBuilder<V>, name: &str, columns: &[&str]) -> usize {
+pub(crate) fn add_series<V: Vector>(b: &mut SimBuilder<V>, name: &str, columns: &[&str]) -> usize {
     b.world_mut()
         .get_resource_or_insert_with(ProbeLog::default)
         .add(name, columns)
@@ -255,7 +255,7 @@ pub struct PointPressureProbe {
 }
 
 /// Checks that a probe's name makes a safe file stem.
-fn check_name(name: &str) -> Result<(), ParamError> {
+pub(crate) fn check_name(name: &str) -> Result<(), ParamError> {
     if name.is_empty()
         || !name
             .chars()
@@ -375,7 +375,7 @@ pub fn sample_point_pressure<V: Vector, K: KernelShape>(
 
 /// A probe's own grid on the current positions (the shared grid was built before the
 /// integrator moved the particles): copied from `shared` once, rebuilt once per sampling.
-fn current_grid<'a, V: Vector>(
+pub(crate) fn current_grid<'a, V: Vector>(
     own: &'a mut Option<NeighbourGrid<V>>,
     built: &mut bool,
     shared: &NeighbourGrid<V>,

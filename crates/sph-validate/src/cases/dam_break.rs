@@ -1,0 +1,111 @@
+//! Dam break (`scenes/dam_break_2d.ron`, a column 1 m wide and 2 m high): the surge front
+//! `Z = x/L` against `T = t sqrt(2g/L)` for T in [0.5, 2.5], against Martin & Moyce 1952
+//! (within 25 %) and the fronts DualSPHysics and PySPH computed for the same case (within
+//! 5 %; `../shared/PEERS.md`, copied into `assets/reference`). PySPH's own run became
+//! unstable at t = 0.48 s (T = 2.13), so it is compared up to there.
+
+use super::{Wall, percent};
+use crate::support::{interpolate, reference, run, scene, series};
+use crate::{Check, Curve, Floor, Level, Outcome, Plot, timed};
+
+const L: f64 = 1.0;
+const G: f64 = 9.81;
+
+/// Every wall method: dynamic particles at dx = 0.01 (20,000 fluid particles, as the peers),
+/// the others at dx = 0.02; all at 0.04 in the quick run.
+pub fn all(level: Level) -> Outcome {
+    let mut out = with_wall(Wall::Dynamic, level.pick(0.04, 0.01));
+    out.extend(with_wall(Wall::GeneralizedFreeSlip, level.pick(0.04, 0.02)));
+    out.extend(with_wall(Wall::Repulsive(None), level.pick(0.04, 0.02)));
+    out
+}
+
+/// The front of one wall method at one resolution: three checks (largest deviation from
+/// Martin & Moyce, DualSPHysics, PySPH).
+pub fn with_wall(wall: Wall, dx: f64) -> Outcome {
+    // A little past T = 2.5 so that the front is sampled on both sides of it.
+    let t_end = 2.55 / (2.0 * G / L).sqrt();
+    let scene = scene(
+        "dam_break_2d.ron",
+        &[
+            &wall.set(),
+            &format!("resolution.dx={dx}"),
+            &format!("end_time={t_end}"),
+        ],
+    );
+    let ((_, log), wall_seconds) = timed(|| run(&scene));
+    let ours: Vec<(f64, f64)> = series(&log, "front")
+        .iter()
+        .map(|r| (r[0] * (2.0 * G / L).sqrt(), r[1] / L))
+        .collect();
+    let mm = reference("martin_moyce_1952_front.csv", "T", "Z");
+    let dsph = reference("dualsphysics_dam_break_2d_front.csv", "T", "Z");
+    let pysph = reference("pysph_dam_break_2d_front.csv", "T", "Z");
+    let (mut worst_mm, mut worst_dsph, mut worst_pysph) = (0.0f64, 0.0f64, 0.0f64);
+    for &(t_exp, z_exp) in mm.iter().filter(|(t, _)| (0.5..=2.5).contains(t)) {
+        let z = interpolate(&ours, t_exp).expect("front sampled over the whole range");
+        worst_mm = worst_mm.max((z - z_exp).abs() / z_exp);
+    }
+    for k in 0..=40 {
+        let t = 0.5 + 2.0 * k as f64 / 40.0;
+        let z = interpolate(&ours, t).expect("front sampled");
+        let zd = interpolate(&dsph, t).expect("DualSPHysics front covers T <= 2.5");
+        worst_dsph = worst_dsph.max((z - zd).abs() / zd);
+        if t <= 2.13 {
+            let zp = interpolate(&pysph, t).expect("PySPH front covers T <= 2.13");
+            worst_pysph = worst_pysph.max((z - zp).abs() / zp);
+        }
+    }
+    let method = format!("{}, dx = {dx}", wall.name());
+    let check = |metric: &str, value: f64, floor: f64| Check {
+        case: "dam_break",
+        method: method.clone(),
+        metric: metric.into(),
+        value: percent(value),
+        floor: Floor::Below(percent(floor)),
+        unit: "%",
+        known_miss: None,
+        wall_seconds,
+    };
+    let tag = wall
+        .name()
+        .split(['(', ' '])
+        .next()
+        .unwrap_or("wall")
+        .to_lowercase();
+    let in_range = |t: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        t.iter().copied().filter(|(t, _)| *t <= 2.6).collect()
+    };
+    Outcome {
+        checks: vec![
+            check(
+                "largest front deviation from Martin & Moyce, T in [0.5, 2.5]",
+                worst_mm,
+                0.25,
+            ),
+            check(
+                "largest front deviation from DualSPHysics, T in [0.5, 2.5]",
+                worst_dsph,
+                0.05,
+            ),
+            check(
+                "largest front deviation from PySPH, T in [0.5, 2.13]",
+                worst_pysph,
+                0.05,
+            ),
+        ],
+        plots: vec![Plot {
+            file: format!("dam_break_front_{tag}.png"),
+            title: format!("Dam break surge front, {method}"),
+            x_label: "T = t sqrt(2g/L)".into(),
+            y_label: "Z = x/L".into(),
+            curves: vec![
+                Curve::markers("Martin & Moyce 1952", in_range(&mm)),
+                Curve::line("DualSPHysics", in_range(&dsph)),
+                Curve::line("PySPH", in_range(&pysph)),
+                Curve::line("sph", ours),
+            ],
+            log_y: false,
+        }],
+    }
+}

@@ -1,0 +1,111 @@
+//! Still water 1.0 m deep (`scenes/hydrostatic_2d.ron`), with each wall method: after
+//! settling, the pressure probed at y = 0.1, 0.2, ..., 0.9 m is within 2 % (relative L2) of
+//! `p = rho0 g (H - y)`, and the largest speed is below 1 % of `c0`.
+
+use super::{Wall, percent};
+use crate::support::{run, scene, series};
+use crate::{Check, Curve, Floor, Level, Outcome, Plot, timed};
+use glam::DVec2;
+use sph_core::prelude::*;
+
+const H: f64 = 1.0;
+const RHO_G: f64 = 1000.0 * 9.81;
+
+/// Every wall method.
+pub fn all(level: Level) -> Outcome {
+    let mut out = Outcome::default();
+    for wall in [Wall::Dynamic, Wall::Generalized, Wall::Repulsive(None)] {
+        out.extend(with_wall(wall, level));
+    }
+    out
+}
+
+/// One wall method. Repulsive particles with the paper's `K = g D` start away from their
+/// equilibrium (the fluid stands off the walls by about 1.5 dx), so the column jumps and
+/// sloshes; they settle for 4 s instead of 2 s, and still miss the floor because the stand-off
+/// lifts the free surface by about a particle spacing.
+pub fn with_wall(wall: Wall, level: Level) -> Outcome {
+    let repulsive = matches!(wall, Wall::Repulsive(_));
+    let end = if repulsive { 4.0 } else { 2.0 };
+    let dx = level.pick(0.04, 0.02);
+    let scene = scene(
+        "hydrostatic_2d.ron",
+        &[
+            &wall.set(),
+            &format!("end_time={end}"),
+            &format!("resolution.dx={dx}"),
+        ],
+    );
+    let ((sim, log), wall_seconds) = timed(|| run(&scene));
+    let sph_scene::AnySimulation::Two(sim) = sim else {
+        panic!("a 2D scene")
+    };
+    let names = [
+        "p_bottom", "p_020", "p_030", "p_040", "p_050", "p_060", "p_070", "p_080", "p_090",
+    ];
+    let (mut num, mut den) = (0.0, 0.0);
+    let mut profile = vec![];
+    for (k, name) in names.iter().enumerate() {
+        let y = 0.1 * (k + 1) as f64;
+        let last = series(&log, name).last().expect("samples");
+        assert!((last[0] - end).abs() < 1e-9, "sampled at the end");
+        let expected = RHO_G * (H - y);
+        num += (last[1] - expected).powi(2);
+        den += expected * expected;
+        profile.push((last[1], y));
+    }
+    let parts = sim.world().resource::<Particles<DVec2>>();
+    let c0 = sim.world().resource::<FluidProperties>().sound_speed;
+    let vmax = parts.vel[..parts.n_fluid]
+        .iter()
+        .map(|v| v.length())
+        .fold(0.0, f64::max);
+    let method = format!("{}, dx = {dx}", wall.name());
+    let check = |metric: String, value: f64, floor: f64| Check {
+        case: "hydrostatic",
+        method: method.clone(),
+        metric,
+        value,
+        floor: Floor::Below(floor),
+        unit: "%",
+        known_miss: None,
+        wall_seconds,
+    };
+    let mut l2 = check(
+        format!("pressure profile L2 error at t = {end} s"),
+        percent((num / den).sqrt()),
+        percent(level.analytic_floor(0.02)),
+    );
+    if repulsive {
+        l2 = l2.known_miss(
+            "the fluid stands off repulsive particles by about 1.5 dx, which lifts the surface",
+        );
+    }
+    let speed = check(
+        "largest speed / c0".into(),
+        percent(vmax / c0),
+        percent(0.01),
+    );
+    let file = format!(
+        "hydrostatic_{}.png",
+        wall.name()
+            .split(['(', ' '])
+            .next()
+            .unwrap_or("wall")
+            .to_lowercase()
+    );
+    Outcome {
+        checks: vec![l2, speed],
+        plots: vec![Plot {
+            file,
+            title: format!("Hydrostatic pressure, {method}, t = {end} s"),
+            x_label: "p (Pa)".into(),
+            y_label: "y (m)".into(),
+            curves: vec![
+                Curve::line("rho0 g (H - y)", vec![(RHO_G * H, 0.0), (0.0, H)]),
+                Curve::markers("probes", profile),
+            ],
+            log_y: false,
+        }],
+    }
+}

@@ -1,0 +1,118 @@
+//! The Taylor-Green vortex at Re = 100 (`scenes/taylor_green_2d.ron`, doubly periodic): the
+//! largest speed decays as `exp(-8 pi^2 t / Re)` (Taylor & Green 1937). The decay rate
+//! fitted to `ln max|v|` over `t` in [0.1, 1] s must be within 5 % of `8 pi^2 / Re` at
+//! 100 x 100 particles, and the error must fall as the resolution rises (50, 100, 200 in the
+//! full run; 50, 100 in the quick one: at 25 x 25 the error is 136 %, and between 40 and
+//! 60 it changes sign, so no coarser pair shows the trend).
+
+use super::percent;
+use crate::support::{scene, series};
+use crate::{Check, Curve, Floor, Level, Outcome, Plot, timed};
+
+/// The exact decay rate `8 pi^2 / Re` (1/s).
+pub const RATE: f64 = 8.0 * std::f64::consts::PI * std::f64::consts::PI / 100.0;
+
+/// Least-squares decay rate `k` of `v = v0 exp(-k t)` over the samples (t, v) with `t` in
+/// `[t0, t1]`.
+///
+/// ```
+/// let rows: Vec<Vec<f64>> = (0..11).map(|i| {
+///     let t = 0.1 * i as f64;
+///     vec![t, 2.0 * (-0.5 * t).exp()]
+/// }).collect();
+/// let k = sph_validate::cases::taylor_green::decay_rate(&rows, 0.0, 1.0);
+/// assert!((k - 0.5).abs() < 1e-12);
+/// ```
+pub fn decay_rate(rows: &[Vec<f64>], t0: f64, t1: f64) -> f64 {
+    let pts: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r[0] >= t0 - 1e-9 && r[0] <= t1 + 1e-9)
+        .map(|r| (r[0], r[1].ln()))
+        .collect();
+    let n = pts.len() as f64;
+    let (mt, mv) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (t, v)| (a + t / n, b + v / n));
+    let cov: f64 = pts.iter().map(|(t, v)| (t - mt) * (v - mv)).sum();
+    let var: f64 = pts.iter().map(|(t, _)| (t - mt) * (t - mt)).sum();
+    -cov / var
+}
+
+/// The resolutions (particles per side) of a level.
+pub fn resolutions(level: Level) -> &'static [usize] {
+    level.pick(&[50, 100], &[50, 100, 200])
+}
+
+/// The case: one check per resolution against the 5 % floor (doubled at the quick level),
+/// and one that the error falls from the coarsest to the finest.
+pub fn run(level: Level) -> Outcome {
+    at(resolutions(level), level)
+}
+
+/// The case at the given resolutions (particles per side, coarsest first).
+pub fn at(sides: &[usize], level: Level) -> Outcome {
+    let mut checks = vec![];
+    let mut curves = vec![];
+    let mut errors = vec![];
+    let mut total = 0.0;
+    for &n in sides {
+        let scene = scene(
+            "taylor_green_2d.ron",
+            &[&format!("resolution.dx={}", 1.0 / n as f64)],
+        );
+        let ((_, log), wall_seconds) = timed(|| crate::support::run(&scene));
+        total += wall_seconds;
+        let rows = series(&log, "max_speed");
+        let rate = decay_rate(rows, 0.1, 1.0);
+        let error = (rate - RATE) / RATE;
+        errors.push(error.abs());
+        checks.push(Check {
+            case: "taylor_green",
+            method: format!("{n} x {n}"),
+            metric: "decay-rate error |k - 8 pi^2/Re| / (8 pi^2/Re)".into(),
+            value: percent(error.abs()),
+            floor: Floor::Below(percent(level.analytic_floor(0.05))),
+            unit: "%",
+            known_miss: None,
+            wall_seconds,
+        });
+        curves.push(Curve::markers(
+            format!("{n} x {n}"),
+            rows.iter().map(|r| (r[0], r[1])).collect(),
+        ));
+    }
+    let v0 = curves[0].points.first().map_or(1.0, |p| p.1);
+    curves.insert(
+        0,
+        Curve::line(
+            "exp(-8 pi^2 t / Re)",
+            (0..=50)
+                .map(|i| {
+                    let t = i as f64 / 50.0;
+                    (t, v0 * (-RATE * t).exp())
+                })
+                .collect(),
+        ),
+    );
+    checks.push(Check {
+        case: "taylor_green",
+        method: format!("{} to {}", sides[0], sides[sides.len() - 1]),
+        metric: "finest error / coarsest error (falls with resolution)".into(),
+        value: errors[errors.len() - 1] / errors[0],
+        floor: Floor::Below(1.0),
+        unit: "",
+        known_miss: None,
+        wall_seconds: total,
+    });
+    Outcome {
+        checks,
+        plots: vec![Plot {
+            file: "taylor_green_decay.png".into(),
+            title: "Taylor-Green vortex, Re = 100: largest speed".into(),
+            x_label: "t (s)".into(),
+            y_label: "max |v| (m/s)".into(),
+            curves,
+            log_y: true,
+        }],
+    }
+}
