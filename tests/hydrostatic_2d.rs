@@ -24,12 +24,13 @@ fn still_water_beside_generalized_walls_settles_to_hydrostatic_pressure() {
     hydrostatic::with_wall(Wall::Generalized, Level::Full).assert_passed();
 }
 
-/// Repulsive boundary particles with the paper's `K = g D`: the initial state is not their
-/// equilibrium (the fluid stands off the walls by about 1.5 dx), so the column jumps and
-/// sloshes for about 2 s; at t = 4 s the profile is off by 3.89 % (measured 2026-12-15),
-/// because the stand-off lifts the free surface by about a particle spacing.
+/// Repulsive boundary particles with the paper's `K = g D`: the fluid bounces on the
+/// repulsion, which is uniform over the wall while the pressure it must balance grows with
+/// depth, and the stand-off lifts the free surface; at t = 4 s the profile is off by 10.97 %
+/// (measured 2026-12-15; 4.2 % at t = 2 s and 10.4 % at 4 s with the boundary line on the
+/// wall surface instead of half a spacing beyond it).
 #[test]
-#[ignore = "misses the 2 % floor: L2 3.89 % at t = 4 s (the wall gap of Monaghan & Kajtar 2009)"]
+#[ignore = "misses the 2 % floor: L2 10.97 % at t = 4 s, dx = 0.02 (Monaghan & Kajtar 2009 walls)"]
 fn still_water_beside_repulsive_particles_settles_to_hydrostatic_pressure() {
     hydrostatic::with_wall(Wall::Repulsive(None), Level::Full).assert_passed();
 }

@@ -20,10 +20,9 @@ pub fn all(level: Level) -> Outcome {
     out
 }
 
-/// One wall method. Repulsive particles with the paper's `K = g D` start away from their
-/// equilibrium (the fluid stands off the walls by about 1.5 dx), so the column jumps and
-/// sloshes; they settle for 4 s instead of 2 s, and still miss the floor because the stand-off
-/// lifts the free surface by about a particle spacing.
+/// One wall method. Repulsive particles with the paper's `K = g D` let the fluid bounce on
+/// the repulsion, which is uniform over the wall while the pressure it balances grows with
+/// depth; they settle for 4 s instead of 2 s and still miss the floor (10.97 % at dx = 0.02).
 pub fn with_wall(wall: Wall, level: Level) -> Outcome {
     let repulsive = matches!(wall, Wall::Repulsive(_));
     let end = if repulsive { 4.0 } else { 2.0 };
@@ -78,7 +77,7 @@ pub fn with_wall(wall: Wall, level: Level) -> Outcome {
     );
     if repulsive {
         l2 = l2.known_miss(
-            "the fluid stands off repulsive particles by about 1.5 dx, which lifts the surface",
+            "the repulsion is uniform over the wall while the pressure it balances grows with depth: the fluid bounces on it and stands off, lifting the surface",
         );
     }
     let speed = check(
