@@ -12,7 +12,8 @@ use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::neighbours::NeighbourGrid;
 use crate::particles::Particles;
 use crate::probes::{
-    Cadence, ProbeLog, add_series, cadence, check_every, check_name, current_grid,
+    Cadence, ProbeLog, add_series, cadence, check_every, check_name, check_point, current_grid,
+    point_in_dimension,
 };
 use crate::schedule::SphSet;
 use crate::simulation::SimClock;
@@ -54,27 +55,14 @@ impl Model for HeightGaugeProbe {
     fn validate(&self) -> Result<(), ParamError> {
         check_every(self.every)?;
         check_name(&self.name)?;
-        if self.at.iter().any(|x| !x.is_finite()) || !(2..=3).contains(&self.at.len()) {
-            return Err(ParamError {
-                field: "at".into(),
-                value: format!("{:?}", self.at),
-                expected: "a point with one finite coordinate per dimension".into(),
-            });
-        }
-        Ok(())
+        check_point("at", &self.at)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        point_in_dimension::<V>("HeightGauge", &self.name, &self.at)?;
         let unsupported = |reason: String| BuildError::Unsupported {
             model: format!("HeightGauge probe `{}`", self.name),
             reason,
         };
-        if self.at.len() != V::DIM {
-            return Err(unsupported(format!(
-                "`at` has {} coordinates in a {}D scene",
-                self.at.len(),
-                V::DIM
-            )));
-        }
         let up = V::DIM - 1;
         let top = b
             .tank()

@@ -270,6 +270,33 @@ pub(crate) fn check_name(name: &str) -> Result<(), ParamError> {
     Ok(())
 }
 
+/// Checks that `field` is a point: 2 or 3 finite coordinates.
+pub(crate) fn check_point(field: &str, p: &[f64]) -> Result<(), ParamError> {
+    if p.iter().any(|x| !x.is_finite()) || !(2..=3).contains(&p.len()) {
+        return Err(ParamError {
+            field: field.into(),
+            value: format!("{p:?}"),
+            expected: "a point with one finite coordinate per dimension".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Checks that the point `at` of the `kind` probe `name` has one coordinate per dimension.
+pub(crate) fn point_in_dimension<V: Vector>(
+    kind: &str,
+    name: &str,
+    at: &[f64],
+) -> Result<(), BuildError> {
+    if at.len() != V::DIM {
+        return Err(BuildError::Unsupported {
+            model: format!("{kind} probe `{name}`"),
+            reason: format!("`at` has {} coordinates in a {}D scene", at.len(), V::DIM),
+        });
+    }
+    Ok(())
+}
+
 /// One configured point probe.
 #[derive(Debug, Clone)]
 struct PointProbe<V: Vector> {
@@ -291,26 +318,10 @@ impl Model for PointPressureProbe {
     fn validate(&self) -> Result<(), ParamError> {
         check_every(self.every)?;
         check_name(&self.name)?;
-        if self.at.iter().any(|x| !x.is_finite()) || !(2..=3).contains(&self.at.len()) {
-            return Err(ParamError {
-                field: "at".into(),
-                value: format!("{:?}", self.at),
-                expected: "a point with one finite coordinate per dimension".into(),
-            });
-        }
-        Ok(())
+        check_point("at", &self.at)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        if self.at.len() != V::DIM {
-            return Err(BuildError::Unsupported {
-                model: format!("Pressure probe `{}`", self.name),
-                reason: format!(
-                    "`at` has {} coordinates in a {}D scene",
-                    self.at.len(),
-                    V::DIM
-                ),
-            });
-        }
+        point_in_dimension::<V>("Pressure", &self.name, &self.at)?;
         let series = add_series(b, &self.name, &["t", "p"]);
         let cadence = cadence(b, self.every);
         let probe = PointProbe {
@@ -422,16 +433,8 @@ impl Model for VelocityLineProbe {
         check_every(self.every)?;
         check_name(&self.name)?;
         ParamError::check_range("points", self.points as f64, 2.0, 10_000.0)?;
-        for (field, p) in [("from", &self.from), ("to", &self.to)] {
-            if p.iter().any(|x| !x.is_finite()) || !(2..=3).contains(&p.len()) {
-                return Err(ParamError {
-                    field: field.into(),
-                    value: format!("{p:?}"),
-                    expected: "a point with one finite coordinate per dimension".into(),
-                });
-            }
-        }
-        Ok(())
+        check_point("from", &self.from)?;
+        check_point("to", &self.to)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
         if self.from.len() != V::DIM || self.to.len() != V::DIM {

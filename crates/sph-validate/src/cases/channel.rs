@@ -139,12 +139,7 @@ fn profile_case(
             .collect();
         curves.push(Curve::markers(format!("SPH, t = {:.2} s", row[0]), pts));
     }
-    let tag = wall
-        .name()
-        .split(['(', ' '])
-        .next()
-        .unwrap_or("wall")
-        .to_lowercase();
+    let tag = wall.tag();
     Outcome {
         checks,
         plots: vec![Plot {

@@ -2,7 +2,9 @@
 //! `Z = x/L` against `T = t sqrt(2g/L)` for T in [0.5, 2.5], against Martin & Moyce 1952
 //! (within 25 %) and the fronts DualSPHysics and PySPH computed for the same case (within
 //! 5 %; `../shared/PEERS.md`, copied into `assets/reference`). PySPH's own run became
-//! unstable at t = 0.48 s (T = 2.13), so it is compared up to there.
+//! unstable at t = 0.48 s (T = 2.13), so it is compared up to there. The residual column
+//! height `H = eta / 2L` at the back wall (the `column` gauge, 0.05 L from the wall) against
+//! Martin & Moyce's Table 6 over the same time (`tau = t sqrt(g/L)` up to 1.77), within 25 %.
 
 use super::{Wall, percent};
 use crate::support::{interpolate, reference, run, scene, series};
@@ -18,14 +20,15 @@ pub fn all(level: Level) -> Outcome {
     let mut out = with_wall(Wall::Dynamic, level.pick(0.04, 0.01));
     out.extend(with_wall(Wall::GeneralizedFreeSlip, level.pick(0.04, 0.02)));
     let mut repulsive = with_wall(Wall::Repulsive(None), level.pick(0.04, 0.02));
-    for c in repulsive
-        .checks
-        .iter_mut()
-        .filter(|c| c.metric.contains("from DualSPHysics") || c.metric.contains("from PySPH"))
-    {
-        *c = c.clone().known_miss(
-            "the repulsion is uniform over the wall: near the top of the column it pushes far harder than the local pressure needs and the front leads from the start (5.62 % from DualSPHysics, 5.92 % from PySPH at dx = 0.02)",
-        );
+    for c in repulsive.checks.iter_mut() {
+        let why = if c.metric.contains("residual-height") {
+            "the repulsion is uniform over the wall, far stronger than the pressure near the top of the column needs: the column leaves the back wall (the gauge 0.05 L from it reads no water for a while)"
+        } else if c.metric.contains("DualSPHysics") || c.metric.contains("PySPH") {
+            "the repulsion is uniform over the wall: near the top of the column it pushes far harder than the local pressure needs and the front leads from the start"
+        } else {
+            continue;
+        };
+        *c = c.clone().known_miss(why);
     }
     out.extend(repulsive);
     out
@@ -67,6 +70,20 @@ pub fn with_wall(wall: Wall, dx: f64) -> Outcome {
             worst_pysph = worst_pysph.max((z - zp).abs() / zp);
         }
     }
+    let column: Vec<(f64, f64)> = series(&log, "column")
+        .iter()
+        .map(|r| (r[0] * (G / L).sqrt(), r[1] / (2.0 * L)))
+        .collect();
+    let mm_height = reference("martin_moyce_1952_height.csv", "tau", "H");
+    let tau_end = 2.5 / 2.0f64.sqrt();
+    let worst_height = mm_height
+        .iter()
+        .filter(|(tau, _)| *tau > 0.0 && *tau <= tau_end)
+        .map(|&(tau, h)| {
+            let ours = interpolate(&column, tau).expect("column height sampled");
+            (ours - h).abs() / h
+        })
+        .fold(0.0f64, f64::max);
     let method = format!("{}, dx = {dx}", wall.name());
     let check = |metric: &str, value: f64, floor: f64| Check {
         case: "dam_break",
@@ -78,12 +95,7 @@ pub fn with_wall(wall: Wall, dx: f64) -> Outcome {
         known_miss: None,
         wall_seconds,
     };
-    let tag = wall
-        .name()
-        .split(['(', ' '])
-        .next()
-        .unwrap_or("wall")
-        .to_lowercase();
+    let tag = wall.tag();
     let in_range = |t: &[(f64, f64)]| -> Vec<(f64, f64)> {
         t.iter().copied().filter(|(t, _)| *t <= 2.6).collect()
     };
@@ -104,19 +116,44 @@ pub fn with_wall(wall: Wall, dx: f64) -> Outcome {
                 worst_pysph,
                 0.05,
             ),
+            check(
+                "largest residual-height deviation from Martin & Moyce, tau <= 1.77",
+                worst_height,
+                0.25,
+            ),
         ],
-        plots: vec![Plot {
-            file: format!("dam_break_front_{tag}.png"),
-            title: format!("Dam break surge front, {method}"),
-            x_label: "T = t sqrt(2g/L)".into(),
-            y_label: "Z = x/L".into(),
-            curves: vec![
-                Curve::markers("Martin & Moyce 1952", in_range(&mm)),
-                Curve::line("DualSPHysics", in_range(&dsph)),
-                Curve::line("PySPH", in_range(&pysph)),
-                Curve::line("sph", ours),
-            ],
-            log_y: false,
-        }],
+        plots: vec![
+            Plot {
+                file: format!("dam_break_front_{tag}.png"),
+                title: format!("Dam break surge front, {method}"),
+                x_label: "T = t sqrt(2g/L)".into(),
+                y_label: "Z = x/L".into(),
+                curves: vec![
+                    Curve::markers("Martin & Moyce 1952", in_range(&mm)),
+                    Curve::line("DualSPHysics", in_range(&dsph)),
+                    Curve::line("PySPH", in_range(&pysph)),
+                    Curve::line("sph", ours),
+                ],
+                log_y: false,
+            },
+            Plot {
+                file: format!("dam_break_column_{tag}.png"),
+                title: format!("Dam break residual column height, {method}"),
+                x_label: "tau = t sqrt(g/L)".into(),
+                y_label: "H = eta / 2L".into(),
+                curves: vec![
+                    Curve::markers(
+                        "Martin & Moyce 1952",
+                        mm_height
+                            .iter()
+                            .copied()
+                            .filter(|(t, _)| *t <= 2.0)
+                            .collect(),
+                    ),
+                    Curve::line("sph", column),
+                ],
+                log_y: false,
+            },
+        ],
     }
 }

@@ -85,14 +85,7 @@ pub fn with_wall(wall: Wall, level: Level) -> Outcome {
         percent(vmax / c0),
         percent(0.01),
     );
-    let file = format!(
-        "hydrostatic_{}.png",
-        wall.name()
-            .split(['(', ' '])
-            .next()
-            .unwrap_or("wall")
-            .to_lowercase()
-    );
+    let file = format!("hydrostatic_{}.png", wall.tag());
     Outcome {
         checks: vec![l2, speed],
         plots: vec![Plot {

@@ -37,6 +37,15 @@ impl Wall {
         format!("boundaries=[{model}]")
     }
 
+    /// A short lower-case tag for file names (`dynamicparticles`, `generalizedwall`, ...).
+    pub fn tag(self) -> String {
+        self.name()
+            .split(['(', ' '])
+            .next()
+            .unwrap_or("wall")
+            .to_lowercase()
+    }
+
     /// Its name in the report.
     pub fn name(self) -> String {
         match self {
