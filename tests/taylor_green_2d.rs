@@ -10,3 +10,13 @@
 fn the_vortex_decays_at_the_viscous_rate() {
     sph_validate::cases::taylor_green::at(&[50, 100], sph_validate::Level::Full).assert_passed();
 }
+
+#[test]
+#[ignore = "misses: the error does not fall from 50 to 200 (+3.17 % at 50 x 50, -0.83 % at \
+            100 x 100, +3.3 % at 200 x 200, measured 2026-12-15): with h/dx fixed the SPH \
+            error does not vanish as dx falls; about ten minutes"]
+fn the_decay_error_falls_from_50_to_200_particles_per_side() {
+    let mut out = sph_validate::cases::taylor_green::at(&[50, 100, 200], sph_validate::Level::Full);
+    out.checks.iter_mut().for_each(|c| c.known_miss = None);
+    out.assert_passed();
+}

@@ -118,7 +118,7 @@ pub fn write(
         for c in misses {
             let _ = writeln!(
                 md,
-                "- {} ({}), {}: {} against {}. {}.",
+                "- {} ({}), {}: {} against {}: {}.",
                 c.case,
                 c.method,
                 c.metric,

@@ -44,7 +44,8 @@ pub fn resolutions(level: Level) -> &'static [usize] {
 }
 
 /// The case: one check per resolution against the 5 % floor (doubled at the quick level),
-/// and one that the error falls from the coarsest to the finest.
+/// and one that the error falls from the coarsest to the finest (a known miss from 50 to
+/// 200: the error changes sign between 50 and 100 and is as large at 200 as at 50).
 pub fn run(level: Level) -> Outcome {
     at(resolutions(level), level)
 }
@@ -94,7 +95,7 @@ pub fn at(sides: &[usize], level: Level) -> Outcome {
                 .collect(),
         ),
     );
-    checks.push(Check {
+    let mut trend = Check {
         case: "taylor_green",
         method: format!("{} to {}", sides[0], sides[sides.len() - 1]),
         metric: "finest error / coarsest error (falls with resolution)".into(),
@@ -103,7 +104,13 @@ pub fn at(sides: &[usize], level: Level) -> Outcome {
         unit: "",
         known_miss: None,
         wall_seconds: total,
-    });
+    };
+    if sides.contains(&200) {
+        trend = trend.known_miss(
+            "with h/dx fixed at 1.414 the SPH error does not vanish as dx falls (Quinlan, Basa & Lastiwka 2006): +3.17 % at 50 x 50, -0.83 % at 100 x 100, +3.3 % at 200 x 200",
+        );
+    }
+    checks.push(trend);
     Outcome {
         checks,
         plots: vec![Plot {
