@@ -261,6 +261,17 @@ impl<V: Vector> SimBuilder<V> {
             shape_motion: Vec::new(),
             current_shape: 0,
         };
+        b.persist_component::<Position<V>>()
+            .persist_component::<Velocity<V>>()
+            .persist_component::<Acceleration<V>>()
+            .persist_component::<Mass>()
+            .persist_component::<Density>()
+            .persist_component::<DensityRate>()
+            .persist_component::<Pressure>()
+            .persist_component::<Slot>()
+            .persist_resource::<SimClock>()
+            .persist_resource::<DtStats>()
+            .persist_resource::<crate::domain::RemovedParticles>();
         b.add_systems(SphSet::Gather, gather::<V>);
         b.add_systems(SphSet::TimeStep, (acoustic_limit::<V>, force_limit::<V>));
         b.add_systems(SphSet::ChooseDt, choose_dt);

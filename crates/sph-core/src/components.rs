@@ -8,42 +8,46 @@
 
 use crate::vector::Vector;
 use bevy_ecs::component::Component;
+use serde::{Deserialize, Serialize};
 
 /// Position `x` (m).
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
 pub struct Position<V: Vector>(pub V);
 
 /// Velocity `v` (m/s).
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
 pub struct Velocity<V: Vector>(pub V);
 
 /// Acceleration `dv/dt` (m/s^2) from the last force evaluation.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
 pub struct Acceleration<V: Vector>(pub V);
 
 /// Mass `m` (kg in 3D, kg/m in 2D).
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Mass(pub f64);
 
 /// Density `rho` (kg/m^3).
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Density(pub f64);
 
 /// Density rate `d rho / dt` of the continuity equation.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct DensityRate(pub f64);
 
 /// Pressure `P` (Pa).
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Pressure(pub f64);
 
 /// A stable particle number, unique in a run and unchanged by sorting.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ParticleId(pub u32);
 
 /// Index of the particle in the contiguous [`Particles`](crate::particles::Particles)
 /// arrays of the next step; rewritten every step so that the arrays stay sorted by cell.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Slot(pub u32);
 
 /// Marks a fluid particle: it moves under the forces.

@@ -25,7 +25,7 @@ pub enum LeavingPolicy {
 }
 
 /// Fluid particles removed so far under [`LeavingPolicy::Remove`].
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RemovedParticles(pub u64);
 
 impl<V: Vector> SimBuilder<V> {

@@ -140,7 +140,7 @@ pub fn sample_height_gauges<V: Vector, K: KernelShape>(
     let mut built = false;
     let mut phi = Vec::new();
     for gauge in gauges.iter_mut() {
-        if !gauge.cadence.due(clock.time) {
+        if !gauge.cadence.due(&clock) {
             continue;
         }
         let grid = current_grid(grid, &mut built, &shared, &parts.pos);

@@ -12,6 +12,7 @@ pub use bevy_ecs;
 pub mod boundary;
 pub mod builder;
 mod builtins;
+pub mod checkpoint;
 pub mod components;
 pub mod density;
 pub mod diagnostics;

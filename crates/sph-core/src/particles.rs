@@ -147,16 +147,17 @@ pub fn gather<V: Vector>(mut parts: ResMut<Particles<V>>, mut q: GatherQuery<V>)
         });
     if !consistent {
         p.resize(n, n_fluid);
-        let (mut next_fluid, mut next_wall) = (0usize, n_fluid);
-        for (e, mut slot, .., fluid) in q.iter_mut() {
-            let s = if fluid {
-                &mut next_fluid
-            } else {
-                &mut next_wall
-            };
-            slot.0 = *s as u32;
-            p.entity[*s] = e;
-            *s += 1;
+        // Fluid first, then walls, each in the order of their previous slots (new particles
+        // last, by id): an order of the components alone, not of the ECS storage, so a
+        // simulation restored from a checkpoint lays its arrays out as the saved one did.
+        let mut order: Vec<(bool, u32, u32, Entity)> = q
+            .iter()
+            .map(|(e, slot, id, .., fluid)| (!fluid, slot.0, id.0, e))
+            .collect();
+        order.sort_unstable();
+        for (s, &(.., e)) in order.iter().enumerate() {
+            p.entity[s] = e;
+            q.get_mut(e).expect("the entity was just queried").1.0 = s as u32;
         }
     }
     for (_, slot, id, x, v, m, rho, pressure, a, drho, material, _) in q.iter() {

@@ -10,6 +10,7 @@
 //!   interpolated as for pressure (velocity profiles).
 
 use crate::builder::{OutputInterval, SimBuilder};
+use crate::checkpoint::PersistResource;
 use crate::kernel::{Kernel, KernelShape};
 use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::neighbours::NeighbourGrid;
@@ -51,29 +52,33 @@ impl ProbeLog {
 }
 
 /// Samples every `every` seconds of simulated time, starting at t = 0.
+///
+/// A sample is due in the step that crosses a multiple of `every`: with
+/// `k(t) = floor((t + tol) / every)`, at the start (`t = 0`) and whenever `k(time) > k(previous)`.
+/// The decision depends on the [`SimClock`] alone, so a run resumed from a checkpoint samples
+/// exactly where the uninterrupted run did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cadence {
     every: f64,
-    next: u64,
 }
 
 impl Cadence {
     /// A cadence of `every` seconds (every step when 0).
     pub fn new(every: f64) -> Self {
-        Cadence { every, next: 0 }
+        Cadence { every }
     }
 
-    /// Whether a sample is due at `time`; advances past it when it is.
-    pub fn due(&mut self, time: f64) -> bool {
+    /// Whether a sample is due in the step that ended at `clock.time`.
+    pub fn due(&self, clock: &SimClock) -> bool {
+        let Some(previous) = clock.previous else {
+            return true;
+        };
         if self.every <= 0.0 {
             return true;
         }
         let tol = 1e-9 * self.every;
-        if time + tol >= self.next as f64 * self.every {
-            self.next = ((time + tol) / self.every).floor() as u64 + 1;
-            return true;
-        }
-        false
+        let k = |t: f64| ((t + tol) / self.every).floor();
+        k(clock.time) > k(previous)
     }
 }
 
@@ -89,7 +94,21 @@ pub(crate) fn cadence<V: Vector>(b: &mut SimBuilder<V>, every: Option<f64>) -> C
     Cadence::new(every.unwrap_or(default))
 }
 
+impl PersistResource for ProbeLog {
+    /// The rows of each series.
+    type State = Vec<Vec<Vec<f64>>>;
+    fn state(&self) -> Self::State {
+        self.series.iter().map(|s| s.rows.clone()).collect()
+    }
+    fn restore(&mut self, state: Self::State) {
+        for (series, rows) in self.series.iter_mut().zip(state) {
+            series.rows = rows;
+        }
+    }
+}
+
 pub(crate) fn add_series<V: Vector>(b: &mut SimBuilder<V>, name: &str, columns: &[&str]) -> usize {
+    b.persist_resource::<ProbeLog>();
     b.world_mut()
         .get_resource_or_insert_with(ProbeLog::default)
         .add(name, columns)
@@ -189,10 +208,10 @@ fn build_scalar_probe<V: Vector, Q: ScalarQuantity>(b: &mut SimBuilder<V>, every
 pub fn sample_scalar<V: Vector, Q: ScalarQuantity>(
     parts: Res<Particles<V>>,
     clock: Res<SimClock>,
-    mut state: ResMut<ScalarProbeState<Q>>,
+    state: Res<ScalarProbeState<Q>>,
     mut log: ResMut<ProbeLog>,
 ) {
-    if state.cadence.due(clock.time) {
+    if state.cadence.due(&clock) {
         let value = Q::value(&parts);
         log.series[state.series].rows.push(vec![clock.time, value]);
     }
@@ -375,7 +394,7 @@ pub fn sample_point_pressure<V: Vector, K: KernelShape>(
     let PointProbes { probes, grid } = &mut *probes;
     let mut built = false;
     for probe in probes.iter_mut() {
-        if !probe.cadence.due(clock.time) {
+        if !probe.cadence.due(&clock) {
             continue;
         }
         let grid = current_grid(grid, &mut built, &shared, &parts.pos);
@@ -481,7 +500,7 @@ pub fn sample_velocity_lines<V: Vector, K: KernelShape>(
     let VelocityLines { lines, grid } = &mut *lines;
     let mut built = false;
     for (points, series, cadence) in lines.iter_mut() {
-        if !cadence.due(clock.time) {
+        if !cadence.due(&clock) {
             continue;
         }
         let grid = current_grid(grid, &mut built, &shared, &parts.pos);
@@ -501,12 +520,25 @@ pub fn sample_velocity_lines<V: Vector, K: KernelShape>(
 #[cfg(test)]
 mod tests {
     use super::Cadence;
+    use crate::simulation::SimClock;
 
     #[test]
     fn cadence_samples_at_multiples_of_its_interval() {
-        let mut c = Cadence::new(0.1);
+        let c = Cadence::new(0.1);
         let times: Vec<f64> = (0..=100).map(|i| i as f64 * 0.013).collect();
-        let sampled: Vec<f64> = times.iter().copied().filter(|t| c.due(*t)).collect();
+        let sampled: Vec<f64> = times
+            .iter()
+            .enumerate()
+            .filter(|(i, t)| {
+                let previous = (*i > 0).then(|| times[i - 1]);
+                c.due(&SimClock {
+                    time: **t,
+                    previous,
+                    ..Default::default()
+                })
+            })
+            .map(|(_, t)| *t)
+            .collect();
         assert_eq!(sampled.len(), 13 + 1);
         assert_eq!(sampled[0], 0.0);
         assert!((sampled[1] - 0.104).abs() < 1e-12);

@@ -1,6 +1,7 @@
 //! A built simulation: the world and its four phase schedules, stepped headless.
 
 use crate::builder::ComponentRecord;
+use crate::checkpoint::{Checkpoint, CheckpointError};
 use crate::diagnostics::{Divergence, RunStatus};
 use crate::particles::{Particles, gather};
 use crate::schedule::{Phase, PhaseSchedules, SphSet};
@@ -10,10 +11,12 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::system::{RunSystemOnce, ScheduleSystem};
 
 /// Simulated time and step counters.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimClock {
     /// Simulated time (s).
     pub time: f64,
+    /// Simulated time at the start of the last step (`None` before the first step).
+    pub previous: Option<f64>,
     /// Steps completed.
     pub step: u64,
     /// Size of the current step (s).
@@ -164,12 +167,26 @@ impl<V: Vector> Simulation<V> {
         }
         {
             let mut clock = self.world.resource_mut::<SimClock>();
+            clock.previous = Some(clock.time);
             clock.time += clock.dt;
             clock.step += 1;
             clock.stage = 0;
         }
         self.run(Phase::End);
         self.status()
+    }
+
+    /// The state carried to the next step (see [`checkpoint`](crate::checkpoint)).
+    pub fn checkpoint(&mut self) -> Result<Checkpoint, CheckpointError> {
+        crate::checkpoint::save(&mut self.world)
+    }
+
+    /// Takes the state of `checkpoint` into this freshly built simulation of the same scene;
+    /// the next [`Self::step`] continues exactly where the saved run would have.
+    pub fn restore(&mut self, checkpoint: &Checkpoint) -> Result<(), CheckpointError> {
+        crate::checkpoint::restore(&mut self.world, checkpoint)?;
+        self.initialized = true;
+        Ok(())
     }
 
     /// Whether the simulated time has reached `t_end`.

@@ -52,7 +52,7 @@ impl DtLimits {
 pub struct StepCap(pub Option<f64>);
 
 /// Statistics of the steps taken.
-#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DtStats {
     /// Smallest step.
     pub min: f64,

@@ -23,6 +23,8 @@ pub trait Vector:
     + AddAssign
     + SubAssign
     + Neg<Output = Self>
+    + serde::Serialize
+    + serde::de::DeserializeOwned
 {
     /// Number of spatial dimensions.
     const DIM: usize;

@@ -10,6 +10,7 @@ use crate::vtk::{check_frame_interval, frame_output};
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_core::builder::SimBuilder;
+use sph_core::checkpoint::PersistResource;
 use sph_core::model::{BuildError, Model, ParamError, Slot};
 use sph_core::particles::Particles;
 use sph_core::probes::Cadence;
@@ -53,8 +54,27 @@ impl Model for CsvOutput {
             order: Vec::new(),
             text: String::new(),
         });
+        b.persist_resource::<CsvFrames>();
         b.add_systems(SphSet::Output, write_csv_frame::<V>);
         Ok(())
+    }
+}
+
+impl PersistResource for CsvFrames {
+    /// The number of frames written.
+    type State = usize;
+    fn state(&self) -> usize {
+        self.written
+    }
+    fn restore(&mut self, written: usize) {
+        self.written = written;
+    }
+}
+
+impl CsvFrames {
+    /// After a restore: removes the frames an interrupted run wrote after the checkpoint.
+    pub fn trim(&self) -> std::io::Result<()> {
+        crate::vtk::remove_frames_from(&self.dir.join("frames_csv"), "csv", self.written)
     }
 }
 
@@ -96,7 +116,7 @@ pub fn write_csv_frame<V: Vector>(
     mut frames: ResMut<CsvFrames>,
     mut status: ResMut<OutputStatus>,
 ) {
-    if status.error.is_some() || !frames.cadence.due(clock.time) {
+    if status.error.is_some() || !frames.cadence.due(&clock) {
         return;
     }
     let f = &mut *frames;

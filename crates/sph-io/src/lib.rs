@@ -35,3 +35,16 @@ pub fn attach_probe_files<V: Vector>(sim: &mut Simulation<V>, run_dir: PathBuf) 
     world.insert_resource(probe_csv::ProbeFiles::new(run_dir));
     sim.add_systems(SphSet::Output, probe_csv::write_probe_rows);
 }
+
+/// After [`Simulation::restore`]: brings the output folder back to the checkpoint (frames
+/// written after it are removed, the `.pvd` collection is rewritten; probe files are rewritten
+/// from the restored samples at the next output).
+pub fn trim_outputs_to_checkpoint<V: Vector>(sim: &Simulation<V>) -> std::io::Result<()> {
+    if let Some(vtk) = sim.world().get_resource::<vtk::VtkSeries>() {
+        vtk.trim()?;
+    }
+    if let Some(csv) = sim.world().get_resource::<csv_frames::CsvFrames>() {
+        csv.trim()?;
+    }
+    Ok(())
+}

@@ -8,6 +8,7 @@ use crate::status::OutputStatus;
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_core::builder::{OutputInterval, RunDirectory, SimBuilder};
+use sph_core::checkpoint::PersistResource;
 use sph_core::model::{BuildError, Model, ParamError, Slot};
 use sph_core::particles::Particles;
 use sph_core::probes::Cadence;
@@ -47,9 +48,50 @@ impl Model for VtkOutput {
             cadence: Cadence::new(every),
             frames: Vec::new(),
         });
+        b.persist_resource::<VtkSeries>();
         b.add_systems(SphSet::Output, write_vtk_frame::<V>);
         Ok(())
     }
+}
+
+impl PersistResource for VtkSeries {
+    /// The frames written: time and file.
+    type State = Vec<(f64, String)>;
+    fn state(&self) -> Self::State {
+        self.frames.clone()
+    }
+    fn restore(&mut self, frames: Self::State) {
+        self.frames = frames;
+    }
+}
+
+impl VtkSeries {
+    /// After a restore: rewrites the collection with the frames of the checkpoint and
+    /// removes the frames an interrupted run wrote after it.
+    pub fn trim(&self) -> std::io::Result<()> {
+        remove_frames_from(&self.dir.join("frames"), "vtu", self.frames.len())?;
+        write_atomic(&self.dir.join("frames.pvd"), pvd(&self.frames).as_bytes())
+    }
+}
+
+/// Removes `frame_NNNNNN.EXT` with `NNNNNN >= first` from `folder`.
+pub fn remove_frames_from(folder: &Path, ext: &str, first: usize) -> std::io::Result<()> {
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return Ok(());
+    };
+    for entry in entries {
+        let path = entry?.path();
+        let index = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .and_then(|n| n.strip_prefix("frame_"))
+            .and_then(|n| n.strip_suffix(&format!(".{ext}")))
+            .and_then(|n| n.parse::<usize>().ok());
+        if index.is_some_and(|i| i >= first) {
+            std::fs::remove_file(&path)?;
+        }
+    }
+    Ok(())
 }
 
 /// Checks a frame writer's optional interval `every` (finite and > 0 when set).
@@ -153,7 +195,7 @@ pub fn write_vtk_frame<V: Vector>(
     mut series: ResMut<VtkSeries>,
     mut status: ResMut<OutputStatus>,
 ) {
-    if status.error.is_some() || !series.cadence.due(clock.time) {
+    if status.error.is_some() || !series.cadence.due(&clock) {
         return;
     }
     let index = series.frames.len();
