@@ -1,6 +1,6 @@
 //! # sph-cli
 //!
-//! The `sph` command: `run`, `check` and `inspect` a scene, `validate` the solver. A user crate that adds models
+//! The `sph` command: `run`, `resume`, `check` and `inspect` a scene, `validate` the solver. A user crate that adds models
 //! makes its own command with them:
 //!
 //! ```no_run
@@ -34,6 +34,8 @@ pub struct Cli {
 enum Command {
     /// Run a scene: frames, probes and summary.json in the output folder.
     Run(RunArgs),
+    /// Continue a run from the last checkpoint in its output folder.
+    Resume(ResumeArgs),
     /// Check a scene without running it.
     Check(SceneArgs),
     /// Print the resolved schedule, the components per particle and bytes per particle.
@@ -74,6 +76,25 @@ pub struct RunArgs {
     overwrite: bool,
 }
 
+/// Arguments of `sph resume`.
+#[derive(Args, Debug, Clone)]
+pub struct ResumeArgs {
+    /// The output folder of the run (it holds checkpoint.bin).
+    pub dir: PathBuf,
+    /// Simulated time to stop at, instead of the scene's end_time (s).
+    #[arg(long)]
+    end: Option<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print nothing but errors.
+    #[arg(long)]
+    quiet: bool,
+    /// Continue even though summary.json in the folder is of another scene.
+    #[arg(long)]
+    overwrite: bool,
+}
+
 /// Arguments of `sph inspect`.
 #[derive(Args, Debug, Clone)]
 pub struct InspectArgs {
@@ -103,6 +124,7 @@ pub fn main_with(registry: Registry) -> ExitCode {
     let cli = Cli::parse();
     let code = match cli.command {
         Command::Run(args) => run::run(&args, &registry),
+        Command::Resume(args) => run::resume(&args, &registry),
         Command::Check(args) => inspect::check(&args, &registry),
         Command::Inspect(args) => inspect::inspect(&args, &registry),
         Command::Validate(args) => validate::validate(&args),

@@ -1,14 +1,17 @@
 //! `sph run`.
 
 use crate::progress::Progress;
-use crate::{EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_OK, RunArgs, bad_input, load};
+use crate::{EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_OK, ResumeArgs, RunArgs, bad_input, load};
 use sph_core::diagnostics::Divergence;
 use sph_core::model::Registry;
 use sph_core::neighbours::NeighbourGrid;
 use sph_core::particles::Particles;
+use sph_core::probes::Cadence;
+use sph_core::simulation::SimClock;
 use sph_core::simulation::Simulation;
 use sph_core::timestep::DtStats;
 use sph_core::vector::Vector;
+use sph_io::run_checkpoint::RunCheckpoint;
 use sph_io::summary::{DivergenceSummary, DtSummary};
 use sph_io::{OutputStatus, Summary};
 use sph_scene::{BuildOptions, Scene, with_sim};
@@ -33,8 +36,9 @@ fn output_dir(args: &RunArgs, scene: &Scene) -> PathBuf {
 }
 
 /// What a run writes into its folder (and removes there before it starts).
-const RUN_OUTPUTS: [&str; 5] = [
+const RUN_OUTPUTS: [&str; 6] = [
     "summary.json",
+    "checkpoint.bin",
     "frames.pvd",
     "frames",
     "frames_csv",
@@ -51,6 +55,37 @@ fn scene_identity(mut resolved: serde_json::Value) -> serde_json::Value {
     resolved
 }
 
+/// Refuses a folder whose output (by its `summary.json`) is of another scene than `scene`,
+/// unless `overwrite`; `present` names what is there.
+fn refuse_other_scene(
+    dir: &Path,
+    scene: &Scene,
+    present: &[&str],
+    overwrite: bool,
+) -> Result<(), String> {
+    if overwrite {
+        return Ok(());
+    }
+    let ours = serde_json::to_value(scene).map(scene_identity).ok();
+    let theirs = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .map(|s| scene_identity(s["resolved_scene"].clone()));
+    if theirs.is_none() || theirs != ours {
+        return Err(format!(
+            "the output folder {} holds the output of {} ({}); choose another --out or pass --overwrite",
+            dir.display(),
+            if theirs.is_none() {
+                "a run without a readable summary.json"
+            } else {
+                "another scene"
+            },
+            present.join(", ")
+        ));
+    }
+    Ok(())
+}
+
 /// Refuses a folder that holds the output of another scene (unless `overwrite`), then
 /// removes the previous output of a run there, so that no stale frame or sample stays.
 fn prepare_output_dir(dir: &Path, scene: &Scene, overwrite: bool) -> Result<(), String> {
@@ -61,25 +96,7 @@ fn prepare_output_dir(dir: &Path, scene: &Scene, overwrite: bool) -> Result<(), 
     if present.is_empty() {
         return Ok(());
     }
-    if !overwrite {
-        let ours = serde_json::to_value(scene).map(scene_identity).ok();
-        let theirs = std::fs::read_to_string(dir.join("summary.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .map(|s| scene_identity(s["resolved_scene"].clone()));
-        if theirs.is_none() || theirs != ours {
-            return Err(format!(
-                "the output folder {} holds the output of {} ({}); choose another --out or pass --overwrite",
-                dir.display(),
-                if theirs.is_none() {
-                    "a run without a readable summary.json"
-                } else {
-                    "another scene"
-                },
-                present.join(", ")
-            ));
-        }
-    }
+    refuse_other_scene(dir, scene, &present, overwrite)?;
     for name in present {
         let path = dir.join(name);
         let removed = if path.is_dir() {
@@ -93,6 +110,39 @@ fn prepare_output_dir(dir: &Path, scene: &Scene, overwrite: bool) -> Result<(), 
     Ok(())
 }
 
+/// Sets the number of worker threads of the process.
+fn set_threads(threads: Option<usize>) -> Result<(), String> {
+    let Some(n) = threads else { return Ok(()) };
+    if n == 0 {
+        return Err("--threads 0: expected at least 1 thread".into());
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .map_err(|e| format!("--threads {n}: {e}"))
+}
+
+/// Checks and applies `--end`.
+fn set_end(scene: &mut Scene, end: Option<f64>) -> Result<(), String> {
+    if let Some(end) = end {
+        if !(end.is_finite() && end > 0.0) {
+            return Err(format!("--end {end}: expected a finite end time > 0 s"));
+        }
+        scene.end_time = end;
+    }
+    Ok(())
+}
+
+/// What the stepping loop needs besides the simulation.
+struct Drive<'a> {
+    scene: &'a Scene,
+    scene_file: String,
+    dir: &'a Path,
+    quiet: bool,
+    start: Instant,
+    resumed_at: Option<f64>,
+}
+
 /// Runs a scene to its end time; see the crate documentation for exit codes.
 pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
     let start = Instant::now();
@@ -100,22 +150,8 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
         Ok(s) => s,
         Err(e) => return bad_input(e),
     };
-    if let Some(end) = args.end {
-        if !(end.is_finite() && end > 0.0) {
-            return bad_input(format!("--end {end}: expected a finite end time > 0 s"));
-        }
-        scene.end_time = end;
-    }
-    if let Some(n) = args.threads {
-        if n == 0 {
-            return bad_input("--threads 0: expected at least 1 thread");
-        }
-        if let Err(e) = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-        {
-            return bad_input(format!("--threads {n}: {e}"));
-        }
+    if let Err(e) = set_end(&mut scene, args.end).and_then(|()| set_threads(args.threads)) {
+        return bad_input(e);
     }
     let dir = output_dir(args, &scene);
     if let Err(e) = prepare_output_dir(&dir, &scene, args.overwrite) {
@@ -134,27 +170,119 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
             dir.display()
         ));
     }
-    with_sim!(&mut sim, s => drive(s, &scene, &dir, args, start))
+    let drive = Drive {
+        scene: &scene,
+        scene_file: args.scene.scene.display().to_string(),
+        dir: &dir,
+        quiet: args.quiet,
+        start,
+        resumed_at: None,
+    };
+    with_sim!(&mut sim, s => run_loop(s, &drive))
 }
 
-fn drive<V: Vector>(
-    sim: &mut Simulation<V>,
-    scene: &Scene,
-    dir: &Path,
-    args: &RunArgs,
-    start: Instant,
-) -> u8 {
+/// Continues the run in `args.dir` from its last checkpoint.
+pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
+    let start = Instant::now();
+    let dir = args.dir.as_path();
+    let saved = match RunCheckpoint::read(dir) {
+        Ok(c) => c,
+        Err(e) => return bad_input(e),
+    };
+    let file = Path::new(&saved.scene_file);
+    let mut scene = match sph_scene::parse::parse_str(&saved.scene, file, registry) {
+        Ok(s) => s,
+        Err(e) => return bad_input(format!("the scene saved in the checkpoint: {e}")),
+    };
+    scene.base_dir = saved.base_dir.clone();
+    if let Err(e) = set_end(&mut scene, args.end).and_then(|()| set_threads(args.threads)) {
+        return bad_input(e);
+    }
+    if dir.join("summary.json").exists() {
+        if let Err(e) = refuse_other_scene(dir, &scene, &["summary.json"], args.overwrite) {
+            return bad_input(e);
+        }
+    }
+    let opts = BuildOptions {
+        run_dir: Some(dir.to_path_buf()),
+    };
+    let mut sim = match sph_scene::build(&scene, &opts) {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
+    let drive = Drive {
+        scene: &scene,
+        scene_file: saved.scene_file.clone(),
+        dir,
+        quiet: args.quiet,
+        start,
+        resumed_at: Some(saved.time),
+    };
+    with_sim!(&mut sim, s => {
+        if let Err(e) = s.restore(&saved.state) {
+            return bad_input(format!("{}: {e}", dir.join(sph_io::run_checkpoint::FILE).display()));
+        }
+        if let Err(e) = sph_io::trim_outputs_to_checkpoint(s) {
+            return bad_input(format!("cannot bring {} back to the checkpoint: {e}", dir.display()));
+        }
+        if !args.quiet {
+            eprintln!(
+                "resuming {} from its checkpoint at t = {:.6} s (step {}) to t = {} s",
+                saved.scene_file, saved.time, saved.step, scene.end_time
+            );
+        }
+        run_loop(s, &drive)
+    })
+}
+
+/// Writes the checkpoint of the current state into the run's folder.
+fn write_checkpoint<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> Result<(), String> {
+    let state = sim.checkpoint().map_err(|e| e.to_string())?;
+    let file = RunCheckpoint {
+        scene: sph_scene::parse::to_ron(drive.scene),
+        scene_file: drive.scene_file.clone(),
+        base_dir: drive.scene.base_dir.clone(),
+        time: sim.time(),
+        step: sim.steps(),
+        state,
+    };
+    file.write(drive.dir).map_err(|e| {
+        format!(
+            "cannot write {}: {e}",
+            drive.dir.join(sph_io::run_checkpoint::FILE).display()
+        )
+    })
+}
+
+fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
+    let (scene, dir, quiet) = (drive.scene, drive.dir, drive.quiet);
     sph_io::attach_probe_files(sim, dir.to_path_buf());
     let end = scene.end_time;
-    let quiet = args.quiet;
+    let checkpoints = scene.output.checkpoint.map(Cadence::new);
     let mut progress = Progress::new(end, quiet);
     let loop_start = Instant::now();
+    let first_step = sim.steps();
     let mut outcome: Result<(), Divergence> = sim.initialize();
     let mut io_error = sim.world().resource::<OutputStatus>().error.clone();
+    let mut checkpoint = |sim: &mut Simulation<V>, io_error: &mut Option<String>| {
+        let due = checkpoints.is_some_and(|c| c.due(sim.world().resource::<SimClock>()));
+        if due && io_error.is_none() {
+            *io_error = write_checkpoint(sim, drive).err();
+        }
+    };
+    if outcome.is_ok() && drive.resumed_at.is_none() {
+        checkpoint(sim, &mut io_error);
+    }
     while outcome.is_ok() && io_error.is_none() && !sim.reached(end) {
         outcome = sim.step_towards(end);
         io_error = sim.world().resource::<OutputStatus>().error.clone();
+        if outcome.is_ok() {
+            checkpoint(sim, &mut io_error);
+        }
         progress.update(sim.time(), sim.steps());
+    }
+    if outcome.is_ok() && io_error.is_none() && checkpoints.is_some() {
+        io_error = write_checkpoint(sim, drive).err();
     }
     let loop_seconds = loop_start.elapsed().as_secs_f64();
     progress.finish();
@@ -162,6 +290,8 @@ fn drive<V: Vector>(
     let (nf, nw) = (parts.n_fluid, parts.len() - parts.n_fluid);
     let stats = *sim.world().resource::<DtStats>();
     let steps = sim.steps();
+    let steps_here = steps - first_step;
+    let simulated_here = sim.time() - drive.resumed_at.unwrap_or(0.0);
     let divergence = outcome.as_ref().err().map(|d| DivergenceSummary {
         step: d.step,
         time: d.time,
@@ -174,21 +304,21 @@ fn drive<V: Vector>(
         message: d.to_string(),
     });
     let summary = Summary {
-        scene: args.scene.scene.display().to_string(),
+        scene: drive.scene_file.clone(),
         dimension: V::DIM,
         fluid_particles: nf,
         boundary_particles: nw,
         steps,
         simulated_time: sim.time(),
-        wall_seconds: start.elapsed().as_secs_f64(),
+        wall_seconds: drive.start.elapsed().as_secs_f64(),
         loop_seconds,
         particle_steps_per_second: if loop_seconds > 0.0 {
-            nf as f64 * steps as f64 / loop_seconds
+            nf as f64 * steps_here as f64 / loop_seconds
         } else {
             0.0
         },
-        wall_seconds_per_simulated_second: if sim.time() > 0.0 {
-            loop_seconds / sim.time()
+        wall_seconds_per_simulated_second: if simulated_here > 0.0 {
+            loop_seconds / simulated_here
         } else {
             0.0
         },
@@ -219,6 +349,7 @@ fn drive<V: Vector>(
         }
         .to_string(),
         divergence,
+        resumed_at: drive.resumed_at,
         resolved_scene: serde_json::to_value(scene).expect("scenes serialise"),
     };
     if let Err(e) = summary.write(dir) {

@@ -216,7 +216,9 @@ pub(crate) fn save(world: &mut World) -> Result<Checkpoint, CheckpointError> {
         .map(|id| id.0)
         .collect();
     particles.sort_unstable();
-    let registered = world.remove_resource::<PersistedState>().unwrap_or_default();
+    let registered = world
+        .remove_resource::<PersistedState>()
+        .unwrap_or_default();
     let entries = registered
         .0
         .iter()
@@ -234,7 +236,9 @@ pub(crate) fn save(world: &mut World) -> Result<Checkpoint, CheckpointError> {
 /// not in the checkpoint (removed during the run) are despawned, then every registered piece
 /// of state is restored.
 pub(crate) fn restore(world: &mut World, checkpoint: &Checkpoint) -> Result<(), CheckpointError> {
-    let registered = world.remove_resource::<PersistedState>().unwrap_or_default();
+    let registered = world
+        .remove_resource::<PersistedState>()
+        .unwrap_or_default();
     let result = (|| {
         let keys: Vec<&str> = registered.0.iter().map(|e| e.key()).collect();
         let saved: Vec<&str> = checkpoint.entries.iter().map(|(k, _)| k.as_str()).collect();

@@ -217,14 +217,22 @@ pub fn sample_scalar<V: Vector, Q: ScalarQuantity>(
     }
 }
 
-/// `1/2 sum m |v|^2` over the fluid.
+/// `1/2 sum m |v|^2` over the fluid, summed in fixed chunks (in parallel) whose sums are
+/// added in order, so the value does not depend on the threads or how work was stolen.
 pub fn kinetic_energy<V: Vector>(parts: &Particles<V>) -> f64 {
+    const CHUNK: usize = 4096;
     let nf = parts.n_fluid;
-    parts.vel[..nf]
-        .par_iter()
-        .zip(parts.mass[..nf].par_iter())
-        .map(|(v, m)| 0.5 * m * v.length_squared())
-        .sum()
+    let partial: Vec<f64> = parts.vel[..nf]
+        .par_chunks(CHUNK)
+        .zip(parts.mass[..nf].par_chunks(CHUNK))
+        .map(|(v, m)| {
+            v.iter()
+                .zip(m)
+                .map(|(v, m)| 0.5 * m * v.length_squared())
+                .sum::<f64>()
+        })
+        .collect();
+    partial.iter().sum()
 }
 
 /// Largest fluid speed (`max_speed.csv`: `t, v_max`).

@@ -2,12 +2,14 @@
 //!
 //! What a run writes: VTK XML frames and a `.pvd` collection for ParaView ([`vtk`]), CSV
 //! frames ([`csv_frames`]), probe
-//! series as CSV ([`probe_csv`]) and `summary.json` ([`summary`]). Every file is written
+//! series as CSV ([`probe_csv`]), `summary.json` ([`summary`]) and `checkpoint.bin`
+//! ([`run_checkpoint`]). Every file is written
 //! atomically or appended and flushed, so nothing already written is lost when a run stops.
 
 pub mod atomic;
 pub mod csv_frames;
 pub mod probe_csv;
+pub mod run_checkpoint;
 pub mod status;
 pub mod summary;
 pub mod vtk;

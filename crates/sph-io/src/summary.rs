@@ -61,7 +61,7 @@ pub struct Summary {
     pub particle_steps_per_second: f64,
     /// Wall seconds of the loop per simulated second.
     pub wall_seconds_per_simulated_second: f64,
-    /// Time-step statistics.
+    /// Time-step statistics (of the whole run, resumed or not).
     pub dt: DtSummary,
     /// Wall seconds per phase of the step: gather and time step (`begin`), neighbours,
     /// density, pressure and forces (`evaluate`), updates (`integrate`), diagnostics, scatter
@@ -81,6 +81,9 @@ pub struct Summary {
     pub status: String,
     /// Where and why the run diverged.
     pub divergence: Option<DivergenceSummary>,
+    /// For a run continued by `sph resume`: the simulated time of the checkpoint it started
+    /// from (steps, loop seconds and particle-steps per second then count this part only).
+    pub resumed_at: Option<f64>,
     /// The scene after defaults and overrides.
     pub resolved_scene: serde_json::Value,
 }

@@ -332,6 +332,11 @@ pub struct OutputSettings {
     /// Interval of probes and outputs that set none of their own (s).
     #[serde(default = "default_interval")]
     pub interval: f64,
+    /// Interval of checkpoints (s), from which `sph resume` continues the run; none when
+    /// unset. The last checkpoint is kept in `checkpoint.bin` of the output folder, and one
+    /// is written at the end of a completed run.
+    #[serde(default)]
+    pub checkpoint: Option<f64>,
 }
 
 fn default_interval() -> f64 {
@@ -343,6 +348,7 @@ impl Default for OutputSettings {
         OutputSettings {
             dir: None,
             interval: default_interval(),
+            checkpoint: None,
         }
     }
 }

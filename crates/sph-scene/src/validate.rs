@@ -339,6 +339,9 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     }
     positive("end_time", scene.end_time)?;
     positive("output.interval", scene.output.interval)?;
+    if let Some(every) = scene.output.checkpoint {
+        positive("output.checkpoint", every)?;
+    }
     match scene.time_step {
         TimeStepControl::Adaptive { safety } => {
             if !(safety > 0.0 && safety <= 1.0) {
