@@ -414,11 +414,11 @@ fn inspect_shows_only_what_the_scene_needs() {
 }
 
 #[test]
-fn results_do_not_depend_on_the_thread_count() {
+fn results_do_not_depend_on_the_thread_count_nor_on_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(dir.path(), "tank.ron", SCENE);
-    let run = |threads: &str| {
-        let out = dir.path().join(format!("out{threads}"));
+    let run = |threads: &str, name: &str| {
+        let out = dir.path().join(name);
         let o = sph(&[
             "run",
             scene.to_str().unwrap(),
@@ -429,20 +429,33 @@ fn results_do_not_depend_on_the_thread_count() {
             threads,
             "--set",
             "resolution.dx=0.02",
+            "--set",
+            "output.checkpoint=0.01",
         ]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         out
     };
-    let (one, two) = (run("1"), run("2"));
-    for file in [
-        "frames/frame_000002.vtu",
-        "probes/front.csv",
-        "probes/p_bottom.csv",
-        "probes/kinetic_energy.csv",
-    ] {
-        let a = std::fs::read(one.join(file)).unwrap();
-        let b = std::fs::read(two.join(file)).unwrap();
-        assert!(a == b, "{file} differs between 1 and 2 threads");
+    let (one, two, again) = (run("1", "one"), run("2", "two"), run("2", "again"));
+    for other in [&two, &again] {
+        for file in [
+            "frames/frame_000002.vtu",
+            "probes/front.csv",
+            "probes/p_bottom.csv",
+            "probes/kinetic_energy.csv",
+        ] {
+            let a = std::fs::read(one.join(file)).unwrap();
+            let b = std::fs::read(other.join(file)).unwrap();
+            assert!(a == b, "{file} differs between {one:?} and {other:?}");
+        }
+        // The whole final state: every component of every particle, the clock, the step
+        // statistics and every probe sample, bit for bit.
+        let a = sph_io::run_checkpoint::RunCheckpoint::read(&one).unwrap();
+        let b = sph_io::run_checkpoint::RunCheckpoint::read(other).unwrap();
+        assert_eq!(a.time, 0.02);
+        assert!(
+            a.state == b.state,
+            "the final state differs between {one:?} and {other:?}"
+        );
     }
 }
 
@@ -640,4 +653,35 @@ fn a_scene_too_large_for_the_machine_is_refused_before_allocation() {
     );
     let (_d, _out, o) = run_text(SCENE, &["--quiet", "--set", "limits.max_particles=60"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_written_is_a_clear_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), "tank.ron", SCENE);
+    let file = write_scene(dir.path(), "a_file", "not a folder");
+    let mut cases = vec![(file.clone(), "cannot create the output folder")];
+    // /proc refuses new folders even to root, as a read-only file system does.
+    if cfg!(target_os = "linux") {
+        cases.push((
+            PathBuf::from("/proc/sph_out"),
+            "cannot create the output folder",
+        ));
+    }
+    for (out, needle) in cases {
+        let o = sph(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains(needle) && err.contains(out.to_str().unwrap()),
+            "{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
 }
