@@ -1,6 +1,7 @@
 //! # sph-cli
 //!
-//! The `sph` command: `run`, `resume`, `check` and `inspect` a scene, `validate` the solver. A user crate that adds models
+//! The `sph` command: `run`, `resume`, `check` and `inspect` a scene, `render` its output,
+//! `validate` the solver. A user crate that adds models
 //! makes its own command with them:
 //!
 //! ```no_run
@@ -14,6 +15,7 @@
 
 mod inspect;
 mod progress;
+mod render;
 mod run;
 mod validate;
 
@@ -42,6 +44,8 @@ enum Command {
     Inspect(InspectArgs),
     /// Run the validation suite; write DIR/report.md and its plots.
     Validate(validate::ValidateArgs),
+    /// Draw a run's frames and probe series as PNG (and an MP4 with --video).
+    Render(render::RenderArgs),
 }
 
 /// A scene and overrides of its fields.
@@ -128,6 +132,7 @@ pub fn main_with(registry: Registry) -> ExitCode {
         Command::Check(args) => inspect::check(&args, &registry),
         Command::Inspect(args) => inspect::inspect(&args, &registry),
         Command::Validate(args) => validate::validate(&args),
+        Command::Render(args) => render::render(&args),
     };
     ExitCode::from(code)
 }

@@ -1,5 +1,6 @@
-//! Progress of a run: an indicatif bar on a terminal (simulated time, steps, ETA), plain log
-//! lines every 10 % of simulated time elsewhere, nothing with `--quiet`.
+//! Progress of a long command: an indicatif bar on a terminal (simulated time and steps of a
+//! run, or items done, and the ETA), plain log lines every 10 % elsewhere, nothing with
+//! `--quiet`.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -37,6 +38,33 @@ impl Progress {
                 next: 0.1,
                 start: Instant::now(),
             }
+        }
+    }
+
+    /// Progress over `total` items (frames, runs): `count(done)` after each.
+    pub fn counting(total: usize, quiet: bool) -> Self {
+        Progress::new(total.max(1) as f64, quiet)
+    }
+
+    /// Called after each item of a [`Self::counting`] progress.
+    pub fn count(&mut self, done: usize, noun: &str) {
+        let done_f = done as f64;
+        match self {
+            Progress::Bar(bar, end) => {
+                bar.set_position(((done_f / *end) * TICKS as f64) as u64);
+                bar.set_message(format!("{done} of {end} {noun}"));
+            }
+            Progress::Lines { end, next, start } => {
+                if done_f >= *next * *end * (1.0 - 1e-9) {
+                    eprintln!(
+                        "{done} of {end} {noun} ({:.0} %), {:.1} s elapsed",
+                        100.0 * done_f / *end,
+                        start.elapsed().as_secs_f64()
+                    );
+                    *next = ((done_f / *end) * 10.0).floor() / 10.0 + 0.1;
+                }
+            }
+            Progress::Quiet => {}
         }
     }
 

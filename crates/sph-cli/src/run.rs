@@ -36,12 +36,13 @@ fn output_dir(args: &RunArgs, scene: &Scene) -> PathBuf {
 }
 
 /// What a run writes into its folder (and removes there before it starts).
-const RUN_OUTPUTS: [&str; 6] = [
+const RUN_OUTPUTS: [&str; 7] = [
     "summary.json",
     "checkpoint.bin",
     "frames.pvd",
     "frames",
     "frames_csv",
+    "images",
     "probes",
 ];
 
@@ -198,10 +199,10 @@ pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
     if let Err(e) = set_end(&mut scene, args.end).and_then(|()| set_threads(args.threads)) {
         return bad_input(e);
     }
-    if dir.join("summary.json").exists() {
-        if let Err(e) = refuse_other_scene(dir, &scene, &["summary.json"], args.overwrite) {
-            return bad_input(e);
-        }
+    if dir.join("summary.json").exists()
+        && let Err(e) = refuse_other_scene(dir, &scene, &["summary.json"], args.overwrite)
+    {
+        return bad_input(e);
     }
     let opts = BuildOptions {
         run_dir: Some(dir.to_path_buf()),
@@ -264,7 +265,7 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
     let first_step = sim.steps();
     let mut outcome: Result<(), Divergence> = sim.initialize();
     let mut io_error = sim.world().resource::<OutputStatus>().error.clone();
-    let mut checkpoint = |sim: &mut Simulation<V>, io_error: &mut Option<String>| {
+    let checkpoint = |sim: &mut Simulation<V>, io_error: &mut Option<String>| {
         let due = checkpoints.is_some_and(|c| c.due(sim.world().resource::<SimClock>()));
         if due && io_error.is_none() {
             *io_error = write_checkpoint(sim, drive).err();

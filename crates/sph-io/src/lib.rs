@@ -1,13 +1,14 @@
 //! # sph-io
 //!
 //! What a run writes: VTK XML frames and a `.pvd` collection for ParaView ([`vtk`]), CSV
-//! frames ([`csv_frames`]), probe
+//! frames ([`csv_frames`]), PNG pictures ([`picture`]), probe
 //! series as CSV ([`probe_csv`]), `summary.json` ([`summary`]) and `checkpoint.bin`
 //! ([`run_checkpoint`]). Every file is written
 //! atomically or appended and flushed, so nothing already written is lost when a run stops.
 
 pub mod atomic;
 pub mod csv_frames;
+pub mod picture;
 pub mod probe_csv;
 pub mod run_checkpoint;
 pub mod status;
@@ -15,6 +16,7 @@ pub mod summary;
 pub mod vtk;
 
 pub use csv_frames::CsvOutput;
+pub use picture::PngOutput;
 pub use status::OutputStatus;
 pub use summary::Summary;
 pub use vtk::VtkOutput;
@@ -27,7 +29,9 @@ use std::path::PathBuf;
 
 /// Registers the output models of this crate.
 pub fn register(r: &mut Registry) {
-    r.register::<VtkOutput>().register::<CsvOutput>();
+    r.register::<VtkOutput>()
+        .register::<CsvOutput>()
+        .register::<PngOutput>();
 }
 
 /// Adds the probe CSV writer, writing under `run_dir`, as the last output system.
@@ -47,6 +51,9 @@ pub fn trim_outputs_to_checkpoint<V: Vector>(sim: &Simulation<V>) -> std::io::Re
     }
     if let Some(csv) = sim.world().get_resource::<csv_frames::CsvFrames>() {
         csv.trim()?;
+    }
+    if let Some(png) = sim.world().get_resource::<picture::PngFrames>() {
+        png.trim()?;
     }
     Ok(())
 }

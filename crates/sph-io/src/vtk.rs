@@ -4,6 +4,7 @@
 //! (index into the scene's materials; walls are 0) and `id`.
 
 use crate::atomic::write_atomic;
+use crate::picture::FrameData;
 use crate::status::OutputStatus;
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -209,4 +210,87 @@ pub fn write_vtk_frame<V: Vector>(
         }
         Err(e) => status.fail(&series.dir.join("frames"), e),
     }
+}
+
+/// The frames a `.pvd` collection lists: time and file, relative to the collection's folder.
+pub fn read_collection(path: &Path) -> Result<Vec<(f64, String)>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    text.lines()
+        .filter(|l| l.contains("<DataSet"))
+        .map(|l| {
+            let attr = |name: &str| {
+                l.split(&format!("{name}=\""))
+                    .nth(1)
+                    .and_then(|r| r.split('"').next())
+                    .ok_or_else(|| format!("{}: a DataSet without {name}: {l}", path.display()))
+            };
+            let t = attr("timestep")?
+                .parse::<f64>()
+                .map_err(|e| format!("{}: timestep: {e}", path.display()))?;
+            Ok((t, attr("file")?.to_string()))
+        })
+        .collect()
+}
+
+/// Reads a frame written by [`write_vtk_frame`] for a picture coloured by `field` (one of
+/// [`FIELDS`](crate::picture::FIELDS); `speed` is the length of `velocity`).
+pub fn read_frame(path: &Path, time: f64, field: &str) -> Result<FrameData, String> {
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let vtk = Vtk::import(path).map_err(|e| err(&e))?;
+    let DataSet::UnstructuredGrid { mut pieces, .. } = vtk.data else {
+        return Err(err(&"not an unstructured grid"));
+    };
+    if pieces.is_empty() {
+        return Err(err(&"no piece"));
+    }
+    let Piece::Inline(piece) = pieces.remove(0) else {
+        return Err(err(&"the piece is not inline"));
+    };
+    let numbers = |b: &IOBuffer| -> Vec<f64> {
+        match b {
+            IOBuffer::F64(v) => v.clone(),
+            IOBuffer::F32(v) => v.iter().map(|x| f64::from(*x)).collect(),
+            IOBuffer::I32(v) => v.iter().map(|x| f64::from(*x)).collect(),
+            IOBuffer::U32(v) => v.iter().map(|x| f64::from(*x)).collect(),
+            IOBuffer::I64(v) => v.iter().map(|x| *x as f64).collect(),
+            IOBuffer::U64(v) => v.iter().map(|x| *x as f64).collect(),
+            _ => Vec::new(),
+        }
+    };
+    let array = |name: &str| -> Result<Vec<f64>, String> {
+        piece
+            .data
+            .point
+            .iter()
+            .find_map(|a| match a {
+                Attribute::DataArray(d) if d.name == name => Some(numbers(&d.data)),
+                _ => None,
+            })
+            .ok_or_else(|| err(&format!("no point data `{name}`")))
+    };
+    let points = numbers(&piece.points);
+    let pos: Vec<[f64; 3]> = points.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+    let n = pos.len();
+    let kind: Vec<i32> = array("kind")?.iter().map(|k| *k as i32).collect();
+    let value = if field == "speed" {
+        array("velocity")?
+            .chunks_exact(3)
+            .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+            .collect()
+    } else {
+        array(field)?
+    };
+    if kind.len() != n || value.len() != n {
+        return Err(err(&format!(
+            "{n} points but {} kinds and {} values",
+            kind.len(),
+            value.len()
+        )));
+    }
+    Ok(FrameData {
+        time,
+        pos,
+        kind,
+        value,
+    })
 }

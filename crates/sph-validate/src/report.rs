@@ -1,16 +1,13 @@
 //! The validation report: `report.md` (a table of every check: case, method, metric, value,
 //! floor, pass or fail, wall time; then the known misses with their reasons) and one PNG per
-//! plot, drawn with `plotters` and the DejaVu Sans font shipped in `assets/fonts`.
+//! plot, drawn with `plotters` and the DejaVu Sans font shipped in `assets/fonts`
+//! ([`sph_io::picture::register_font`]).
 
 use crate::{Case, Check, Floor, Level, Outcome, Plot, Style};
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::io;
 use std::path::Path;
-
-/// The font the plots are labelled with (DejaVu Sans; its licence is
-/// `assets/fonts/DejaVu-LICENSE.txt`).
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
 /// A check on one line: case, method, metric, value, floor, verdict.
 pub fn line(c: &Check) -> String {
@@ -146,8 +143,7 @@ type Drawn<'a> = (usize, &'a crate::Curve, Vec<(f64, f64)>);
 /// Draws one plot as a PNG.
 pub fn draw(path: &Path, plot: &Plot) -> Result<(), String> {
     // Registering again replaces the same font; plotters keeps it for the process.
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| "the shipped font does not load".to_string())?;
+    sph_io::picture::register_font()?;
     let y_of = |y: f64| if plot.log_y { y.log10() } else { y };
     let curves: Vec<Drawn> = plot
         .curves

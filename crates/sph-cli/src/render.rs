@@ -1,0 +1,213 @@
+//! `sph render DIR`: PNG pictures of a run's VTK frames (particles coloured by a field, with
+//! a colour bar, the time and axes in metres), PNG plots of its probe series, and with
+//! `--video` an MP4 assembled by `ffmpeg` when it is installed.
+
+use crate::progress::Progress;
+use crate::{EXIT_OK, bad_input};
+use clap::Args;
+use sph_io::picture::{FIELDS, draw_frame};
+use sph_io::vtk::{read_collection, read_frame};
+use sph_validate::{Curve, Plot};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Arguments of `sph render`.
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// The output folder of a run (it holds frames.pvd).
+    pub dir: PathBuf,
+    /// Field the fluid is coloured by: pressure, density, speed, kind, material or id.
+    #[arg(long, default_value = "pressure")]
+    field: String,
+    /// Values at the two ends of the colour bar, LO,HI (default: the fluid's range over all frames).
+    #[arg(long, value_name = "LO,HI", value_delimiter = ',', num_args = 2)]
+    range: Option<Vec<f64>>,
+    /// Width of the pictures in pixels.
+    #[arg(long, default_value_t = 1000)]
+    width: u32,
+    /// Assemble the pictures into DIR/render/frames.mp4 with ffmpeg.
+    #[arg(long)]
+    video: bool,
+    /// Frames per second of the video.
+    #[arg(long, default_value_t = 20)]
+    fps: u32,
+    /// Print nothing but errors.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// How to get ffmpeg when it is missing.
+pub const FFMPEG_HELP: &str = "ffmpeg is not installed (not found on PATH): install it (Debian/Ubuntu `apt install ffmpeg`, macOS `brew install ffmpeg`, Windows and others https://ffmpeg.org/download.html), then run `sph render DIR --video` again";
+
+/// Draws the pictures and plots; see the module documentation.
+pub fn render(args: &RenderArgs) -> u8 {
+    match render_all(args) {
+        Ok(()) => EXIT_OK,
+        Err(e) => bad_input(e),
+    }
+}
+
+fn render_all(args: &RenderArgs) -> Result<(), String> {
+    if !FIELDS.contains(&args.field.as_str()) {
+        return Err(format!(
+            "--field {}: expected one of {}",
+            args.field,
+            FIELDS.join(", ")
+        ));
+    }
+    if !(300..=4000).contains(&args.width) {
+        return Err(format!(
+            "--width {}: expected 300 <= width <= 4000",
+            args.width
+        ));
+    }
+    if !(1..=240).contains(&args.fps) {
+        return Err(format!("--fps {}: expected 1 <= fps <= 240", args.fps));
+    }
+    let range = match args.range.as_deref() {
+        Some(&[lo, hi]) if lo.is_finite() && hi.is_finite() && hi > lo => Some((lo, hi)),
+        Some(r) => {
+            return Err(format!(
+                "--range {r:?}: expected LO,HI, two finite values with HI > LO"
+            ));
+        }
+        None => None,
+    };
+    let dir = &args.dir;
+    let pvd = dir.join("frames.pvd");
+    if !pvd.exists() {
+        return Err(format!(
+            "{} has no frames.pvd: sph render draws the VTK frames of a run (a scene with outputs: [Vtk()])",
+            dir.display()
+        ));
+    }
+    let frames = read_collection(&pvd)?;
+    let out = dir.join("render");
+    // The colour range over every frame, so that the pictures of a video agree.
+    let mut progress = Progress::counting(2 * frames.len(), args.quiet);
+    let range = match range {
+        Some(r) => Some(r),
+        None => {
+            let mut all: Option<(f64, f64)> = None;
+            for (i, (t, file)) in frames.iter().enumerate() {
+                let frame = read_frame(&dir.join(file), *t, &args.field)?;
+                if let Some((lo, hi)) = frame.fluid_range() {
+                    all = Some(all.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+                }
+                progress.count(i + 1, "frames read");
+            }
+            all
+        }
+    };
+    let _ = std::fs::remove_dir_all(&out);
+    for (i, (t, file)) in frames.iter().enumerate() {
+        let frame = read_frame(&dir.join(file), *t, &args.field)?;
+        let png = out.join(format!("frame_{i:06}.png"));
+        draw_frame(&png, &frame, &args.field, range, args.width)?;
+        progress.count(frames.len() + i + 1, "frames read and drawn");
+    }
+    progress.finish();
+    let plots = draw_probes(dir, &out.join("probes"))?;
+    if !args.quiet {
+        eprintln!(
+            "drew {} frames and {plots} probe plots into {}",
+            frames.len(),
+            out.display()
+        );
+    }
+    if args.video {
+        video(&out, args.fps, args.quiet)?;
+    }
+    Ok(())
+}
+
+/// Draws every `DIR/probes/*.csv` as a plot of its columns against time.
+fn draw_probes(dir: &Path, out: &Path) -> Result<usize, String> {
+    let Ok(entries) = std::fs::read_dir(dir.join("probes")) else {
+        return Ok(0);
+    };
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "csv"))
+        .collect();
+    files.sort();
+    for path in &files {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or("t").split(',').collect();
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| {
+                l.split(',')
+                    .map(|c| c.parse().unwrap_or(f64::NAN))
+                    .collect()
+            })
+            .collect();
+        let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("probe");
+        let curves: Vec<Curve> = (1..header.len())
+            .take(12)
+            .map(|k| {
+                let points = rows
+                    .iter()
+                    .filter(|r| r.len() > k)
+                    .map(|r| (r[0], r[k]))
+                    .collect();
+                Curve::line(header[k], points)
+            })
+            .collect();
+        let plot = Plot {
+            file: format!("{name}.png"),
+            title: format!("{name} ({})", path.display()),
+            x_label: "t (s)".into(),
+            y_label: if header.len() == 2 {
+                header[1].to_string()
+            } else {
+                "value".into()
+            },
+            curves,
+            log_y: false,
+        };
+        std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+        sph_validate::report::draw(&out.join(&plot.file), &plot)?;
+    }
+    Ok(files.len())
+}
+
+/// Assembles `out/frame_NNNNNN.png` into `out/frames.mp4`, or says how to get ffmpeg.
+fn video(out: &Path, fps: u32, quiet: bool) -> Result<(), String> {
+    let found = Command::new("ffmpeg").arg("-version").output().is_ok();
+    if !found {
+        return Err(format!(
+            "{FFMPEG_HELP}; the pictures are in {}",
+            out.display()
+        ));
+    }
+    let mp4 = out.join("frames.mp4");
+    let status = Command::new("ffmpeg")
+        .args([
+            "-y",
+            "-loglevel",
+            "error",
+            "-framerate",
+            &fps.to_string(),
+            "-i",
+        ])
+        .arg(out.join("frame_%06d.png"))
+        .args([
+            "-vf",
+            "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+            "-c:v",
+            "libx264",
+            "-pix_fmt",
+            "yuv420p",
+        ])
+        .arg(&mp4)
+        .status()
+        .map_err(|e| format!("ffmpeg: {e}"))?;
+    if !status.success() {
+        return Err(format!("ffmpeg failed ({status}) making {}", mp4.display()));
+    }
+    if !quiet {
+        eprintln!("video: {}", mp4.display());
+    }
+    Ok(())
+}
