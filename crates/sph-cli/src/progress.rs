@@ -46,6 +46,24 @@ impl Progress {
         Progress::new(total.max(1) as f64, quiet)
     }
 
+    /// A bar over `total` items on a terminal, nothing elsewhere (for commands that print
+    /// their own line per item).
+    pub fn bar_only(total: usize) -> Self {
+        if std::io::stderr().is_terminal() {
+            Progress::counting(total, false)
+        } else {
+            Progress::Quiet
+        }
+    }
+
+    /// Prints a line above the bar (or plainly without one).
+    pub fn println(&self, line: &str) {
+        match self {
+            Progress::Bar(bar, _) => bar.println(line),
+            _ => eprintln!("{line}"),
+        }
+    }
+
     /// Called after each item of a [`Self::counting`] progress.
     pub fn count(&mut self, done: usize, noun: &str) {
         let done_f = done as f64;

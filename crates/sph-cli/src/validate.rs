@@ -2,6 +2,7 @@
 //! `sph-validate` and writes `DIR/report.md` with its PNG plots. Exit code 1 when a check
 //! that is not a documented known miss fails (a case that panics is such a failure).
 
+use crate::progress::Progress;
 use crate::{EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_OK, bad_input};
 use clap::Args;
 use sph_validate::{Case, Check, Floor, Level, Outcome};
@@ -56,8 +57,9 @@ pub fn validate(args: &ValidateArgs) -> u8 {
     // A case that panics is reported as a failed check with its message, not by the hook.
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
+    let mut progress = Progress::bar_only(chosen.len());
     for (i, case) in chosen.iter().enumerate() {
-        eprintln!("[{}/{}] {} ...", i + 1, chosen.len(), case.name);
+        progress.println(&format!("[{}/{}] {} ...", i + 1, chosen.len(), case.name));
         let start = std::time::Instant::now();
         let run = case.run;
         let outcome = std::panic::catch_unwind(move || run(level)).unwrap_or_else(|panic| {
@@ -69,7 +71,7 @@ pub fn validate(args: &ValidateArgs) -> u8 {
             crashed(case.name, &message, start.elapsed().as_secs_f64())
         });
         let passed = outcome.checks.iter().filter(|c| c.passed()).count();
-        eprintln!(
+        progress.println(&format!(
             "[{}/{}] {}: {} of {} checks passed in {:.0} s",
             i + 1,
             chosen.len(),
@@ -77,12 +79,14 @@ pub fn validate(args: &ValidateArgs) -> u8 {
             passed,
             outcome.checks.len(),
             start.elapsed().as_secs_f64()
-        );
+        ));
         for c in outcome.checks.iter().filter(|c| !c.passed()) {
-            eprintln!("    {}", sph_validate::report::line(c));
+            progress.println(&format!("    {}", sph_validate::report::line(c)));
         }
         results.push((*case, outcome));
+        progress.count(i + 1, "cases");
     }
+    progress.finish();
     std::panic::set_hook(hook);
     let mut command = String::from("sph validate");
     if args.quick {
