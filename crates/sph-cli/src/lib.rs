@@ -1,7 +1,7 @@
 //! # sph-cli
 //!
 //! The `sph` command: `run`, `resume`, `check` and `inspect` a scene, `render` its output,
-//! `validate` the solver. A user crate that adds models
+//! `sweep` its parameters, `validate` the solver. A user crate that adds models
 //! makes its own command with them:
 //!
 //! ```no_run
@@ -17,6 +17,7 @@ mod inspect;
 mod progress;
 mod render;
 mod run;
+mod sweep;
 mod validate;
 
 use clap::{Args, Parser, Subcommand};
@@ -46,6 +47,8 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Draw a run's frames and probe series as PNG (and an MP4 with --video).
     Render(render::RenderArgs),
+    /// Run every combination of overrides; record cost and accuracy in DIR/sweep.csv.
+    Sweep(sweep::SweepArgs),
 }
 
 /// A scene and overrides of its fields.
@@ -133,6 +136,7 @@ pub fn main_with(registry: Registry) -> ExitCode {
         Command::Inspect(args) => inspect::inspect(&args, &registry),
         Command::Validate(args) => validate::validate(&args),
         Command::Render(args) => render::render(&args),
+        Command::Sweep(args) => sweep::sweep(&args),
     };
     ExitCode::from(code)
 }

@@ -123,43 +123,22 @@ fn render_all(args: &RenderArgs) -> Result<(), String> {
 
 /// Draws every `DIR/probes/*.csv` as a plot of its columns against time.
 fn draw_probes(dir: &Path, out: &Path) -> Result<usize, String> {
-    let Ok(entries) = std::fs::read_dir(dir.join("probes")) else {
-        return Ok(0);
-    };
-    let mut files: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "csv"))
-        .collect();
-    files.sort();
-    for path in &files {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap_or("t").split(',').collect();
-        let rows: Vec<Vec<f64>> = lines
-            .map(|l| {
-                l.split(',')
-                    .map(|c| c.parse().unwrap_or(f64::NAN))
-                    .collect()
-            })
-            .collect();
-        let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("probe");
-        let curves: Vec<Curve> = (1..header.len())
+    let log = sph_validate::metrics::read_probes(dir)?;
+    for series in &log.series {
+        let name = &series.name;
+        let curves: Vec<Curve> = (1..series.columns.len())
             .take(12)
             .map(|k| {
-                let points = rows
-                    .iter()
-                    .filter(|r| r.len() > k)
-                    .map(|r| (r[0], r[k]))
-                    .collect();
-                Curve::line(header[k], points)
+                let points = series.rows.iter().map(|r| (r[0], r[k])).collect();
+                Curve::line(series.columns[k].as_str(), points)
             })
             .collect();
         let plot = Plot {
             file: format!("{name}.png"),
-            title: format!("{name} ({})", path.display()),
+            title: format!("{name} (probes/{name}.csv)"),
             x_label: "t (s)".into(),
-            y_label: if header.len() == 2 {
-                header[1].to_string()
+            y_label: if series.columns.len() == 2 {
+                series.columns[1].clone()
             } else {
                 "value".into()
             },
@@ -169,7 +148,7 @@ fn draw_probes(dir: &Path, out: &Path) -> Result<usize, String> {
         std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
         sph_validate::report::draw(&out.join(&plot.file), &plot)?;
     }
-    Ok(files.len())
+    Ok(log.series.len())
 }
 
 /// Assembles `out/frame_NNNNNN.png` into `out/frames.mp4`, or says how to get ffmpeg.

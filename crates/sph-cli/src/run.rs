@@ -341,6 +341,7 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
             .map_or(0, |r| r.0),
         bytes_per_particle: sim.bytes_per_particle(),
         threads: rayon::current_num_threads(),
+        peak_memory_bytes: sph_io::summary::peak_memory_bytes(),
         status: if outcome.is_ok() && io_error.is_none() {
             "completed"
         } else if outcome.is_err() {

@@ -77,6 +77,8 @@ pub struct Summary {
     pub bytes_per_particle: f64,
     /// Rayon worker threads.
     pub threads: usize,
+    /// Peak resident memory of the process (bytes; Linux `VmHWM`, `None` elsewhere).
+    pub peak_memory_bytes: Option<u64>,
     /// "completed" or "diverged".
     pub status: String,
     /// Where and why the run diverged.
@@ -86,6 +88,14 @@ pub struct Summary {
     pub resumed_at: Option<f64>,
     /// The scene after defaults and overrides.
     pub resolved_scene: serde_json::Value,
+}
+
+/// The peak resident memory of this process (`VmHWM` of `/proc/self/status`), on Linux.
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
 }
 
 impl Summary {

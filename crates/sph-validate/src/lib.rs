@@ -16,6 +16,7 @@
 //! ```
 
 pub mod cases;
+pub mod metrics;
 pub mod report;
 pub mod support;
 

@@ -23,6 +23,13 @@ const F: f64 = 2e-4;
 const U: f64 = 1.25e-5;
 const TIMES: [f64; 4] = [0.1, 0.2, 0.4, 1.0];
 
+/// The 19 heights of the `profile` velocity line, 0.05 L to 0.95 L.
+pub fn profile_heights() -> Vec<f64> {
+    (0..19)
+        .map(|i| 0.05 * L + i as f64 * 0.9 * L / 18.0)
+        .collect()
+}
+
 /// The Poiseuille series solution.
 pub fn poiseuille_exact(y: f64, t: f64) -> f64 {
     let mut u = F / (2.0 * NU) * y * (L - y);
@@ -100,9 +107,7 @@ fn profile_case(
     let dx = level.pick(L / 30.0, L / 40.0);
     let scene = scene(file, &[&wall.set(), &format!("resolution.dx={dx}")]);
     let ((_, log), wall_seconds) = timed(|| run(&scene));
-    let ys: Vec<f64> = (0..19)
-        .map(|i| 0.05 * L + i as f64 * 0.9 * L / 18.0)
-        .collect();
+    let ys = profile_heights();
     let errors = profile_errors(&log, "profile", &ys, &TIMES, exact);
     let method = format!("{}, dx = L/{}", wall.name(), (L / dx).round());
     let checks = errors

@@ -13,6 +13,30 @@ use crate::{Check, Curve, Floor, Level, Outcome, Plot, timed};
 const L: f64 = 1.0;
 const G: f64 = 9.81;
 
+/// The front samples `(t, x_front)` as `(T, Z) = (t sqrt(2g/L), x/L)`.
+pub fn dimensionless_front(rows: &[Vec<f64>]) -> Vec<(f64, f64)> {
+    rows.iter()
+        .map(|r| (r[0] * (2.0 * G / L).sqrt(), r[1] / L))
+        .collect()
+}
+
+/// The largest relative deviation `|Z - Z_ref| / Z_ref` of the front `ours` from a peer's at
+/// 41 evenly spaced `T` from 0.5 to 2.5, those up to `t_max` (where the peer's series ends);
+/// `None` when `ours` does not cover them.
+pub fn front_deviation(ours: &[(f64, f64)], peer: &[(f64, f64)], t_max: f64) -> Option<f64> {
+    let mut worst = 0.0f64;
+    for k in 0..=40 {
+        let t = 0.5 + 2.0 * k as f64 / 40.0;
+        if t > t_max + 1e-12 {
+            break;
+        }
+        let z = interpolate(ours, t)?;
+        let zp = interpolate(peer, t)?;
+        worst = worst.max((z - zp).abs() / zp);
+    }
+    Some(worst)
+}
+
 /// Every wall method: dynamic particles at dx = 0.01 (20,000 fluid particles, as the peers),
 /// the others at dx = 0.02; all at 0.04 in the quick run. Repulsive particles miss the 5 %
 /// floor against the peers (known misses).
@@ -48,28 +72,17 @@ pub fn with_wall(wall: Wall, dx: f64) -> Outcome {
         ],
     );
     let ((_, log), wall_seconds) = timed(|| run(&scene));
-    let ours: Vec<(f64, f64)> = series(&log, "front")
-        .iter()
-        .map(|r| (r[0] * (2.0 * G / L).sqrt(), r[1] / L))
-        .collect();
+    let ours = dimensionless_front(series(&log, "front"));
     let mm = reference("martin_moyce_1952_front.csv", "T", "Z");
     let dsph = reference("dualsphysics_dam_break_2d_front.csv", "T", "Z");
     let pysph = reference("pysph_dam_break_2d_front.csv", "T", "Z");
-    let (mut worst_mm, mut worst_dsph, mut worst_pysph) = (0.0f64, 0.0f64, 0.0f64);
+    let mut worst_mm = 0.0f64;
     for &(t_exp, z_exp) in mm.iter().filter(|(t, _)| (0.5..=2.5).contains(t)) {
         let z = interpolate(&ours, t_exp).expect("front sampled over the whole range");
         worst_mm = worst_mm.max((z - z_exp).abs() / z_exp);
     }
-    for k in 0..=40 {
-        let t = 0.5 + 2.0 * k as f64 / 40.0;
-        let z = interpolate(&ours, t).expect("front sampled");
-        let zd = interpolate(&dsph, t).expect("DualSPHysics front covers T <= 2.5");
-        worst_dsph = worst_dsph.max((z - zd).abs() / zd);
-        if t <= 2.13 {
-            let zp = interpolate(&pysph, t).expect("PySPH front covers T <= 2.13");
-            worst_pysph = worst_pysph.max((z - zp).abs() / zp);
-        }
-    }
+    let worst_dsph = front_deviation(&ours, &dsph, 2.5).expect("front sampled");
+    let worst_pysph = front_deviation(&ours, &pysph, 2.13).expect("front sampled");
     let column: Vec<(f64, f64)> = series(&log, "column")
         .iter()
         .map(|r| (r[0] * (G / L).sqrt(), r[1] / (2.0 * L)))
