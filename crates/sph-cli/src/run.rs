@@ -2,7 +2,7 @@
 
 use crate::progress::Progress;
 use crate::{EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_OK, ResumeArgs, RunArgs, bad_input, load};
-use sph_core::diagnostics::Divergence;
+use sph_core::diagnostics::{Compressibility, Divergence};
 use sph_core::model::Registry;
 use sph_core::neighbours::NeighbourGrid;
 use sph_core::particles::Particles;
@@ -133,6 +133,9 @@ fn set_end(scene: &mut Scene, end: Option<f64>) -> Result<(), String> {
     }
     Ok(())
 }
+
+/// Largest `|rho/rho0 - 1|` a run may reach without a warning.
+const DENSITY_WARNING: f64 = 0.01;
 
 /// What the stepping loop needs besides the simulation.
 struct Drive<'a> {
@@ -274,7 +277,8 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
     if outcome.is_ok() && drive.resumed_at.is_none() {
         checkpoint(sim, &mut io_error);
     }
-    while outcome.is_ok() && io_error.is_none() && !sim.reached(end) {
+    let max_steps = scene.limits.max_steps.unwrap_or(u64::MAX);
+    while outcome.is_ok() && io_error.is_none() && !sim.reached(end) && sim.steps() < max_steps {
         outcome = sim.step_towards(end);
         io_error = sim.world().resource::<OutputStatus>().error.clone();
         if outcome.is_ok() {
@@ -282,7 +286,8 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
         }
         progress.update(sim.time(), sim.steps());
     }
-    if outcome.is_ok() && io_error.is_none() && checkpoints.is_some() {
+    let step_limit = outcome.is_ok() && io_error.is_none() && !sim.reached(end);
+    if outcome.is_ok() && io_error.is_none() && checkpoints.is_some() && !step_limit {
         io_error = write_checkpoint(sim, drive).err();
     }
     let loop_seconds = loop_start.elapsed().as_secs_f64();
@@ -291,6 +296,7 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
     let (nf, nw) = (parts.n_fluid, parts.len() - parts.n_fluid);
     let stats = *sim.world().resource::<DtStats>();
     let steps = sim.steps();
+    let compressibility = *sim.world().resource::<Compressibility>();
     let steps_here = steps - first_step;
     let simulated_here = sim.time() - drive.resumed_at.unwrap_or(0.0);
     let divergence = outcome.as_ref().err().map(|d| DivergenceSummary {
@@ -342,7 +348,11 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
         bytes_per_particle: sim.bytes_per_particle(),
         threads: rayon::current_num_threads(),
         peak_memory_bytes: sph_io::summary::peak_memory_bytes(),
-        status: if outcome.is_ok() && io_error.is_none() {
+        max_density_deviation: compressibility.max_density_deviation,
+        max_mach: compressibility.max_mach,
+        status: if step_limit {
+            "step-limit"
+        } else if outcome.is_ok() && io_error.is_none() {
             "completed"
         } else if outcome.is_err() {
             "diverged"
@@ -364,6 +374,21 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
     if let Some(e) = io_error {
         eprintln!("error: {e}");
         return EXIT_BAD_INPUT;
+    }
+    if compressibility.max_density_deviation > DENSITY_WARNING && !quiet {
+        eprintln!(
+            "warning: the fluid density varied by up to {:.2} % of rho0 (more than {} %; largest Mach number {:.3}): weakly compressible SPH assumes about 1 %; raise the sound speed (e.g. sound_speed: SqrtGH(20))",
+            100.0 * compressibility.max_density_deviation,
+            100.0 * DENSITY_WARNING,
+            compressibility.max_mach
+        );
+    }
+    if step_limit {
+        eprintln!(
+            "error: stopped at the step limit limits.max_steps = {max_steps} at t = {:.6} s of {end} s",
+            sim.time()
+        );
+        return EXIT_DIVERGED;
     }
     match outcome {
         Ok(()) => {

@@ -271,7 +271,8 @@ impl<V: Vector> SimBuilder<V> {
             .persist_component::<Slot>()
             .persist_resource::<SimClock>()
             .persist_resource::<DtStats>()
-            .persist_resource::<crate::domain::RemovedParticles>();
+            .persist_resource::<crate::domain::RemovedParticles>()
+            .persist_resource::<crate::diagnostics::Compressibility>();
         b.add_systems(SphSet::Gather, gather::<V>);
         b.add_systems(SphSet::TimeStep, (acoustic_limit::<V>, force_limit::<V>));
         b.add_systems(SphSet::ChooseDt, choose_dt);
@@ -280,7 +281,14 @@ impl<V: Vector> SimBuilder<V> {
         if periodic.is_some() {
             b.add_systems(SphSet::Constraints, wrap_periodic::<V>);
         }
-        b.add_systems(SphSet::Diagnostics, check_divergence::<V>);
+        b.insert_resource(crate::diagnostics::Compressibility::default());
+        b.add_systems(
+            SphSet::Diagnostics,
+            (
+                check_divergence::<V>,
+                crate::diagnostics::track_compressibility::<V>,
+            ),
+        );
         b.add_systems(SphSet::Scatter, scatter::<V>);
         if b.config.gravity != V::ZERO {
             let g = b.config.gravity;

@@ -297,10 +297,10 @@ impl<V: Vector> SimBuilder<V> {
     }
 }
 
-/// A resource saved whole.
+/// Implements [`PersistResource`] for resources saved whole (`Clone` and serde).
 macro_rules! persist_whole {
     ($($t:ty),*) => {$(
-        impl PersistResource for $t {
+        impl $crate::checkpoint::PersistResource for $t {
             type State = $t;
             fn state(&self) -> $t {
                 self.clone()
@@ -311,6 +311,8 @@ macro_rules! persist_whole {
         }
     )*};
 }
+
+pub(crate) use persist_whole;
 
 persist_whole!(
     crate::simulation::SimClock,

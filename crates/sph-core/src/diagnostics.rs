@@ -39,6 +39,41 @@ pub struct Divergence {
     pub accepted: String,
 }
 
+/// How far the run strayed from incompressibility: the largest `|rho/rho0 - 1|` and Mach
+/// number `|v|/c0` of any fluid particle at the end of any step so far. Weakly compressible
+/// SPH assumes both small (density within about 1 %, Mach below 0.1; Monaghan 1994).
+#[derive(
+    Resource, Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize,
+)]
+pub struct Compressibility {
+    /// Largest `|rho/rho0 - 1|` of a fluid particle.
+    pub max_density_deviation: f64,
+    /// Largest `|v| / c0` of a fluid particle.
+    pub max_mach: f64,
+}
+
+crate::checkpoint::persist_whole!(Compressibility);
+
+/// Updates [`Compressibility`] with the current state.
+pub fn track_compressibility<V: Vector>(
+    parts: Res<Particles<V>>,
+    materials: Res<Materials>,
+    mut stats: ResMut<Compressibility>,
+) {
+    let (deviation, mach) = (0..parts.n_fluid)
+        .into_par_iter()
+        .map(|i| {
+            let m = &materials.0[parts.material_of(i)];
+            (
+                (parts.rho[i] / m.rest_density - 1.0).abs(),
+                parts.vel[i].length() / m.sound_speed,
+            )
+        })
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+    stats.max_density_deviation = stats.max_density_deviation.max(deviation);
+    stats.max_mach = stats.max_mach.max(mach);
+}
+
 /// `None` while the run is healthy.
 #[derive(Resource, Clone, Debug, Default)]
 pub struct RunStatus {

@@ -77,9 +77,13 @@ pub struct Summary {
     pub bytes_per_particle: f64,
     /// Rayon worker threads.
     pub threads: usize,
+    /// Largest `|rho/rho0 - 1|` of a fluid particle over the run.
+    pub max_density_deviation: f64,
+    /// Largest Mach number `|v|/c0` of a fluid particle over the run.
+    pub max_mach: f64,
     /// Peak resident memory of the process (bytes; Linux `VmHWM`, `None` elsewhere).
     pub peak_memory_bytes: Option<u64>,
-    /// "completed" or "diverged".
+    /// "completed", "diverged", "step-limit" or "output-error".
     pub status: String,
     /// Where and why the run diverged.
     pub divergence: Option<DivergenceSummary>,

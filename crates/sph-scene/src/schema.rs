@@ -97,6 +97,10 @@ pub struct Limits {
     /// over [`BYTES_PER_PARTICLE_2D`] or [`BYTES_PER_PARTICLE_3D`].
     #[serde(default)]
     pub max_particles: Option<u64>,
+    /// Most steps a run may take: `sph run` stops there (exit 1, status `step-limit`), so a
+    /// scene whose time step collapses cannot run unbounded. None by default.
+    #[serde(default)]
+    pub max_steps: Option<u64>,
 }
 
 /// Memory a 2D particle needs at run time, components, arrays and about 30 neighbours in the

@@ -338,6 +338,13 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         ));
     }
     positive("end_time", scene.end_time)?;
+    if scene.limits.max_steps == Some(0) {
+        return Err(SceneError::invalid(
+            "limits.max_steps",
+            "0".to_string(),
+            "at least 1 step".to_string(),
+        ));
+    }
     positive("output.interval", scene.output.interval)?;
     if let Some(every) = scene.output.checkpoint {
         positive("output.checkpoint", every)?;
