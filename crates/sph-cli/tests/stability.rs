@@ -122,7 +122,7 @@ fn assert_no_nan_written(out: &Path) {
 
 const FRAMES: &str = r#"outputs=[{"Vtk":{"every":0.01}},{"Csv":{"every":0.01}}]"#;
 
-/// 1. The dam break at dx = 0.05 has `h / (c0 + v) = 0.0707 / 88.6 = 8.0e-4 s`; a fixed step
+/// Behaviour 1: The dam break at dx = 0.05 has `h / (c0 + v) = 0.0707 / 88.6 = 8.0e-4 s`; a fixed step
 /// of twice that diverges, and the run says where and why, keeping only finite outputs.
 #[test]
 fn a_fixed_step_twice_the_cfl_limit_is_detected_and_reported() {
@@ -148,7 +148,7 @@ fn a_fixed_step_twice_the_cfl_limit_is_detected_and_reported() {
     assert_no_nan_written(&r.out);
 }
 
-/// 2. The adaptive step at safety 0.4 keeps the dam break stable to t = 2 s.
+/// Behaviour 2: The adaptive step at safety 0.4 keeps the dam break stable to t = 2 s.
 #[test]
 fn safety_0_4_keeps_the_dam_break_stable_to_2_s() {
     let r = run(
@@ -167,7 +167,7 @@ fn safety_0_4_keeps_the_dam_break_stable_to_2_s() {
     assert!((r.f64("simulated_time") - 2.0).abs() < 1e-9);
 }
 
-/// 3. A column ten particles across (dx = 0.1 for the 1 m column) runs to its end.
+/// Behaviour 3: A column ten particles across (dx = 0.1 for the 1 m column) runs to its end.
 #[test]
 fn a_column_ten_particles_across_runs_to_the_end() {
     let r = run(
@@ -180,7 +180,7 @@ fn a_column_ten_particles_across_runs_to_the_end() {
     assert!((r.f64("simulated_time") - 0.6).abs() < 1e-9);
 }
 
-/// 4. A stiff equation of state, c0 = 100 sqrt(gH), is stable, and costs what the acoustic
+/// Behaviour 4: A stiff equation of state, c0 = 100 sqrt(gH), is stable, and costs what the acoustic
 /// limit `dt = safety h / (c0 + v_max)` predicts against c0 = 20 sqrt(gH): the ratio of the
 /// steps is the ratio of `c0 + v_max`, within 10 %.
 #[test]
@@ -214,7 +214,7 @@ fn a_stiff_equation_of_state_is_stable_and_costs_what_the_cfl_limit_predicts() {
     assert!(stiff.f64("max_density_deviation") < soft.f64("max_density_deviation"));
 }
 
-/// 5. A soft equation of state, c0 = 3 sqrt(gH): the run warns that the density varied by more
+/// Behaviour 5: A soft equation of state, c0 = 3 sqrt(gH): the run warns that the density varied by more
 /// than 1 % and `summary.json` records the largest deviation and Mach number.
 #[test]
 fn a_soft_equation_of_state_warns_and_records_density_deviation_and_mach() {
@@ -248,7 +248,7 @@ fn a_soft_equation_of_state_warns_and_records_density_deviation_and_mach() {
     );
 }
 
-/// 6. Still water 1 m deep for 20 s (dx = 0.1): kinetic energy below 1e-4 M g H, no particle
+/// Behaviour 6: Still water 1 m deep for 20 s (dx = 0.1): kinetic energy below 1e-4 M g H, no particle
 /// outside the tank, the pressure 0.1 m above the bottom within 3 % of `rho0 g (H - y)`.
 #[test]
 fn still_water_stays_still_for_20_s() {
@@ -289,7 +289,7 @@ fn still_water_stays_still_for_20_s() {
     );
 }
 
-/// 7. Tensile instability: the Taylor-Green vortex without background pressure (its pressure
+/// Behaviour 7: Tensile instability: the Taylor-Green vortex without background pressure (its pressure
 /// is negative in places). With the documented remedy, particle shifting (the shipped
 /// scene's), it stays stable; without shifting either, the run itself either completes or
 /// reports the instability (exit 1 with a diagnosis) and writes no NaN.
@@ -317,7 +317,7 @@ fn negative_pressures_are_stable_with_shifting_or_reported() {
     assert_no_nan_written(&bare.out);
 }
 
-/// 8. A violent impact: a column four times taller (8 m in a 4 m tank) hits the far wall;
+/// Behaviour 8: A violent impact: a column four times taller (8 m in a 4 m tank) hits the far wall;
 /// no fluid particle ends inside or behind a wall.
 #[test]
 fn a_column_four_times_taller_leaves_no_particle_inside_or_behind_a_wall() {
@@ -342,7 +342,7 @@ fn a_column_four_times_taller_leaves_no_particle_inside_or_behind_a_wall() {
     }
 }
 
-/// 11. The dam break 10 km from the origin gives the front of the dam break at the origin
+/// Behaviour 11: The dam break 10 km from the origin gives the front of the dam break at the origin
 /// within 0.1 % of the particle spacing (5e-5 m at dx = 0.05): positions are f64, 1.8e-12 m
 /// apart at 1e4 m, and the round-off differences that grows into over 0.3 s measured 4.4e-6 m
 /// (2026-12-16).
@@ -386,7 +386,7 @@ fn a_scene_10_km_from_the_origin_gives_the_same_flow() {
     assert!(worst < 1e-3 * 0.05, "the fronts differ by up to {worst} m");
 }
 
-/// 12. Wall-clock safety: `limits.max_steps` stops a run that would take too long, with exit 1,
+/// Behaviour 12: Wall-clock safety: `limits.max_steps` stops a run that would take too long, with exit 1,
 /// a message and status `step-limit`; the frames written before it stay.
 #[test]
 fn a_step_cap_bounds_every_run() {
