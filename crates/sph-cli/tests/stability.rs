@@ -207,6 +207,7 @@ fn a_stiff_equation_of_state_is_stable_and_costs_what_the_cfl_limit_predicts() {
     let v = 0.5 * (2.0 * 9.81f64 * 2.0).sqrt();
     let predicted = (100.0 * c + v) / (20.0 * c + v);
     let measured = stiff.f64("steps") / soft.f64("steps");
+    eprintln!("steps ratio stiff/usual {measured:.3}, predicted {predicted:.3}");
     assert!(
         (measured / predicted - 1.0).abs() < 0.1,
         "steps ratio {measured:.3}, predicted {predicted:.3}"
@@ -242,6 +243,10 @@ fn a_soft_equation_of_state_warns_and_records_density_deviation_and_mach() {
     );
     assert!(!usual.stderr().contains("warning"), "{}", usual.stderr());
     let d = usual.f64("max_density_deviation");
+    eprintln!(
+        "c0 = 20 sqrt(gH): density deviation {d:.4}, Mach {:.3}",
+        usual.f64("max_mach")
+    );
     assert!(
         d > 0.0 && d < 0.01,
         "c0 = 20 sqrt(gH) keeps density within 1 %: {d}"
@@ -273,6 +278,7 @@ fn still_water_stays_still_for_20_s() {
             .collect()
     };
     let ke = last(&ke);
+    eprintln!("still water at t = 20 s: kinetic energy {:.3e} J/m", ke[1]);
     assert!((ke[0] - 20.0).abs() < 1e-9);
     assert!(ke[1] < 1e-4 * m * g * h, "kinetic energy {} J/m", ke[1]);
     for (kind, x, y) in last_csv_frame(&r.out) {
@@ -282,6 +288,10 @@ fn still_water_stays_still_for_20_s() {
     }
     let p = last(&std::fs::read_to_string(r.out.join("probes/p_bottom.csv")).unwrap());
     let expected = 1000.0 * g * (h - 0.1);
+    eprintln!(
+        "bottom pressure {:.1} Pa, hydrostatic {expected:.1} Pa",
+        p[1]
+    );
     assert!(
         ((p[1] - expected) / expected).abs() < 0.03,
         "bottom pressure {} Pa, hydrostatic {expected} Pa",

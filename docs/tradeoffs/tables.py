@@ -1,0 +1,119 @@
+"""Writes docs/tradeoffs.md from the sweeps of docs/tradeoffs/sweeps.sh (standard library only).
+
+Usage: python3 docs/tradeoffs/tables.py > docs/tradeoffs.md
+"""
+
+import csv
+import datetime
+import re
+from pathlib import Path
+
+HERE = Path(__file__).parent
+SCRIPT = (HERE / "sweeps.sh").read_text()
+
+CASES = [
+    ("taylor_green", "Taylor-Green vortex, Re = 100, to t = 0.5 s",
+     "base: the shipped scene at dx = 0.025 (40 x 40 particles): Wendland C2, summation density, "
+     "laminar viscosity, symplectic, safety 0.2, shifting A = 6", [0.02, 0.05]),
+    ("poiseuille", "Poiseuille start-up, to t = 0.4 s",
+     "base: the shipped scene (dx = L/40): Wendland C2, continuity density, laminar viscosity, "
+     "generalised walls, symplectic, safety 0.2, no shifting", [0.02, 0.05]),
+    ("dam_break", "2D dam break, to t = 0.6 s (T = 2.66)",
+     "base: the shipped scene at dx = 0.04 (1,250 fluid particles): Wendland C2, continuity "
+     "density with Fourtakas diffusion, artificial viscosity 0.02, dynamic boundary particles, "
+     "symplectic, safety 0.2, no shifting", [0.02, 0.05]),
+]
+FACTORS = ["resolution", "kernel", "density", "viscosity", "integrator", "safety", "shifting"]
+
+
+def read(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def short(value):
+    """A compact label for a varied value."""
+    v = value
+    for a, b in [('{"Continuity":{"diffusion":"None"}}', "Continuity"),
+                 ('{"Continuity":{"diffusion":{"MolteniColagrossi":{"delta":0.1}}}}', "Continuity + Molteni-Colagrossi 0.1"),
+                 ('{"Continuity":{"diffusion":{"Fourtakas":{"delta":0.1}}}}', "Continuity + Fourtakas 0.1")]:
+        v = v.replace(a, b)
+    v = re.sub(r'\{"Adaptive":\{"safety":([0-9.]+)\}\}', r"Adaptive \1", v)
+    v = re.sub(r'\{"Fickian":\{"coefficient":([0-9.]+)\}\}', r"Fickian A = \1", v)
+    v = re.sub(r'\{"Artificial":\{"alpha":([0-9.e-]+)\}\}', r"Artificial alpha = \1", v)
+    v = re.sub(r'\{"Laminar":\{"nu":([0-9.e-]+)\}\}', r"Laminar nu = \1", v)
+    v = v.replace('{"Laminar":{}}', "Laminar").replace("null", "none")
+    return v
+
+
+def command(case, factor):
+    for line in SCRIPT.splitlines():
+        if line.startswith(f"sweep {case} ") and f" {factor} " in line:
+            return line
+    return "(not in sweeps.sh)"
+
+
+def fmt(x, digits=3):
+    try:
+        return f"{float(x):.{digits}g}"
+    except ValueError:
+        return x or "-"
+
+
+out = []
+out.append("# Speed against accuracy, measured\n")
+out.append(
+    "Every figure below was measured with `sph sweep` on this project's 2-core machine "
+    f"(tables written {datetime.date.today()} by `docs/tradeoffs/tables.py` from the CSV files). "
+    "To reproduce them: `bash docs/tradeoffs/sweeps.sh` (each line `sweep CASE SCENE FACTOR "
+    "BASE... -- VARY...` is one `sph sweep scenes/SCENE --vary VARY --set BASE... --set "
+    "outputs=[] --out docs/tradeoffs/CASE/FACTOR`), then `python3 docs/tradeoffs/tables.py > "
+    "docs/tradeoffs.md`. Each sweep varies one factor from the case's base set-up; the error "
+    "is the case's validation metric (`sph_validate::metrics`); wall seconds are for the whole "
+    "run with 2 threads, one run at a time. The sweeps ran beside other work on the machine, "
+    "so the wall times are comparable within a table and only roughly between tables. "
+    "Precision: positions and all arithmetic are f64 only (no f32 option), so there is no "
+    "precision sweep.\n")
+for case, title, base, thresholds in CASES:
+    out.append(f"\n## {title}\n\n{base}.\n")
+    everything = []
+    for factor in FACTORS:
+        path = HERE / case / factor / "sweep.csv"
+        if not path.exists():
+            out.append(f"\n### {factor}\n\nnot measured (no `{path.relative_to(HERE.parent.parent)}`).\n")
+            continue
+        rows = read(path)
+        key = [k for k in rows[0].keys() if k not in (
+            "run", "status", "fluid_particles", "steps", "wall_seconds",
+            "particle_steps_per_second", "bytes_per_particle", "peak_memory_mib",
+            "metric", "error", "diagnosis")][0]
+        metric = next((r["metric"] for r in rows if r["metric"]), "")
+        out.append(f"\n### {factor} (`{key}`)\n")
+        out.append(f"\n`{command(case, factor)}` ([Pareto plot]({case}/{factor}/pareto.png)); error: {metric}.\n")
+        out.append("\n| value | status | fluid particles | steps | wall s | particle-steps/s | bytes/particle | peak MiB | error |")
+        out.append("|---|---|---|---|---|---|---|---|---|")
+        for r in rows:
+            err = f"{100 * float(r['error']):.3g} %" if r["error"] else "-"
+            status = r["status"] if r["status"] == "completed" else f"**{r['status']}**"
+            out.append(
+                f"| {short(r[key])} | {status} | {r['fluid_particles']} | {r['steps']} | "
+                f"{fmt(r['wall_seconds'])} | {fmt(r['particle_steps_per_second'])} | "
+                f"{fmt(r['bytes_per_particle'])} | {fmt(r['peak_memory_mib'])} | {err} |")
+            if r["error"]:
+                everything.append((float(r["wall_seconds"]), float(r["error"]), factor, short(r[key])))
+        bad = [r for r in rows if r["status"] != "completed"]
+        for r in bad:
+            out.append(f"\n{short(r[key])}: {r['diagnosis'][:300]}")
+        out.append("")
+    out.append("\n**Recommendations** (the cheapest run measured that reaches each error; the other factors at the base):\n")
+    for t in thresholds:
+        ok = sorted(x for x in everything if x[1] < t)
+        if ok:
+            w, e, f, v = ok[0]
+            out.append(f"- for an error under {100 * t:g} %: {f} = {v}, {w:.3g} s, error {100 * e:.3g} %.")
+        else:
+            out.append(f"- no run measured reached an error under {100 * t:g} %.")
+    if everything:
+        w, e, f, v = min(everything, key=lambda x: x[1])
+        out.append(f"- the most accurate run measured: {f} = {v}, {w:.3g} s, error {100 * e:.3g} %.")
+print("\n".join(out))
