@@ -61,6 +61,23 @@ pub struct SceneArgs {
     pub set: Vec<String>,
 }
 
+/// How a run proceeds, for `sph run` and `sph resume` alike.
+#[derive(Args, Debug, Clone)]
+pub struct RunControl {
+    /// Simulated time to stop at, instead of the scene's end_time (s).
+    #[arg(long)]
+    end: Option<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print nothing but errors.
+    #[arg(long)]
+    quiet: bool,
+    /// Go on even though the output folder holds the output of another scene (replacing it).
+    #[arg(long)]
+    overwrite: bool,
+}
+
 /// Arguments of `sph run`.
 #[derive(Args, Debug, Clone)]
 pub struct RunArgs {
@@ -69,18 +86,8 @@ pub struct RunArgs {
     /// Output folder (default: the scene's output.dir, else out/<scene name>).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Simulated time to stop at, instead of the scene's end_time (s).
-    #[arg(long)]
-    end: Option<f64>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Print nothing but errors.
-    #[arg(long)]
-    quiet: bool,
-    /// Replace the output of another scene found in the output folder.
-    #[arg(long)]
-    overwrite: bool,
+    #[command(flatten)]
+    control: RunControl,
 }
 
 /// Arguments of `sph resume`.
@@ -88,18 +95,8 @@ pub struct RunArgs {
 pub struct ResumeArgs {
     /// The output folder of the run (it holds checkpoint.bin).
     pub dir: PathBuf,
-    /// Simulated time to stop at, instead of the scene's end_time (s).
-    #[arg(long)]
-    end: Option<f64>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Print nothing but errors.
-    #[arg(long)]
-    quiet: bool,
-    /// Continue even though summary.json in the folder is of another scene.
-    #[arg(long)]
-    overwrite: bool,
+    #[command(flatten)]
+    control: RunControl,
 }
 
 /// Arguments of `sph inspect`.

@@ -154,11 +154,13 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
         Ok(s) => s,
         Err(e) => return bad_input(e),
     };
-    if let Err(e) = set_end(&mut scene, args.end).and_then(|()| set_threads(args.threads)) {
+    if let Err(e) =
+        set_end(&mut scene, args.control.end).and_then(|()| set_threads(args.control.threads))
+    {
         return bad_input(e);
     }
     let dir = output_dir(args, &scene);
-    if let Err(e) = prepare_output_dir(&dir, &scene, args.overwrite) {
+    if let Err(e) = prepare_output_dir(&dir, &scene, args.control.overwrite) {
         return bad_input(e);
     }
     let opts = BuildOptions {
@@ -178,7 +180,7 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
         scene: &scene,
         scene_file: args.scene.scene.display().to_string(),
         dir: &dir,
-        quiet: args.quiet,
+        quiet: args.control.quiet,
         start,
         resumed_at: None,
     };
@@ -199,11 +201,13 @@ pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
         Err(e) => return bad_input(format!("the scene saved in the checkpoint: {e}")),
     };
     scene.base_dir = saved.base_dir.clone();
-    if let Err(e) = set_end(&mut scene, args.end).and_then(|()| set_threads(args.threads)) {
+    if let Err(e) =
+        set_end(&mut scene, args.control.end).and_then(|()| set_threads(args.control.threads))
+    {
         return bad_input(e);
     }
     if dir.join("summary.json").exists()
-        && let Err(e) = refuse_other_scene(dir, &scene, &["summary.json"], args.overwrite)
+        && let Err(e) = refuse_other_scene(dir, &scene, &["summary.json"], args.control.overwrite)
     {
         return bad_input(e);
     }
@@ -218,7 +222,7 @@ pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
         scene: &scene,
         scene_file: saved.scene_file.clone(),
         dir,
-        quiet: args.quiet,
+        quiet: args.control.quiet,
         start,
         resumed_at: Some(saved.time),
     };
@@ -229,7 +233,7 @@ pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
         if let Err(e) = sph_io::trim_outputs_to_checkpoint(s) {
             return bad_input(format!("cannot bring {} back to the checkpoint: {e}", dir.display()));
         }
-        if !args.quiet {
+        if !args.control.quiet {
             eprintln!(
                 "resuming {} from its checkpoint at t = {:.6} s (step {}) to t = {} s",
                 saved.scene_file, saved.time, saved.step, scene.end_time

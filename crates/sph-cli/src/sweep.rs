@@ -245,16 +245,7 @@ pub fn convergence_order(points: &[(f64, f64)]) -> Option<f64> {
         .filter(|(dx, e)| *dx > 0.0 && *e > 0.0)
         .map(|(dx, e)| (dx.ln(), e.ln()))
         .collect();
-    if pts.len() < 2 {
-        return None;
-    }
-    let n = pts.len() as f64;
-    let (mx, my) = pts
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
-    let sxy: f64 = pts.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = pts.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
-    (sxx > 0.0).then(|| sxy / sxx)
+    sph_validate::slope(&pts)
 }
 
 fn label(axes: &[Axis], values: &[String]) -> String {

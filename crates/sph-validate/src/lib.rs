@@ -17,6 +17,22 @@
 
 pub mod cases;
 pub mod metrics;
+
+/// The least-squares slope of `y` against `x`; `None` for fewer than two distinct `x`.
+///
+/// ```
+/// let s = sph_validate::slope(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]).unwrap();
+/// assert!((s - 2.0).abs() < 1e-12);
+/// ```
+pub fn slope(points: &[(f64, f64)]) -> Option<f64> {
+    let n = points.len() as f64;
+    let (mx, my) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let sxy: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = points.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
+    (points.len() >= 2 && sxx > 0.0).then(|| sxy / sxx)
+}
 pub mod report;
 pub mod support;
 

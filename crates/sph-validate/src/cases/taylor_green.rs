@@ -29,13 +29,7 @@ pub fn decay_rate(rows: &[Vec<f64>], t0: f64, t1: f64) -> f64 {
         .filter(|r| r[0] >= t0 - 1e-9 && r[0] <= t1 + 1e-9)
         .map(|r| (r[0], r[1].ln()))
         .collect();
-    let n = pts.len() as f64;
-    let (mt, mv) = pts
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (t, v)| (a + t / n, b + v / n));
-    let cov: f64 = pts.iter().map(|(t, v)| (t - mt) * (v - mv)).sum();
-    let var: f64 = pts.iter().map(|(t, _)| (t - mt) * (t - mt)).sum();
-    -cov / var
+    -crate::slope(&pts).unwrap_or(f64::NAN)
 }
 
 /// The resolutions (particles per side) of a level.
