@@ -36,7 +36,8 @@ sweep taylor_green taylor_green_2d.ron shifting "${TG[@]}" -- 'shifting=null,{"F
 # Poiseuille start-up to t = 0.4 s; base dx = L/40.
 PO=(end_time=0.4)
 sweep poiseuille poiseuille_2d.ron resolution "${PO[@]}" -- resolution.dx=3.3e-5,2.5e-5,2e-5
-sweep poiseuille poiseuille_2d.ron kernel "${PO[@]}" -- "$KERNELS"
+# The quintic spline (support 3h) needs dx <= L/50 to keep three supports in the 0.3 mm period.
+sweep poiseuille poiseuille_2d.ron kernel "${PO[@]}" resolution.dx=2e-5 -- "$KERNELS"
 sweep poiseuille poiseuille_2d.ron density "${PO[@]}" -- "$DENSITY"
 sweep poiseuille poiseuille_2d.ron viscosity "${PO[@]}" materials.0.viscosity=null -- 'viscosity={"Laminar":{"nu":1e-6}},{"Artificial":{"alpha":0.02}}'
 sweep poiseuille poiseuille_2d.ron integrator "${PO[@]}" -- "$INTEGRATORS"
