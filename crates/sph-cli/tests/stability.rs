@@ -230,6 +230,11 @@ fn a_soft_equation_of_state_warns_and_records_density_deviation_and_mach() {
         100_000,
     );
     let err = soft.stderr();
+    eprintln!(
+        "c0 = 3 sqrt(gH): density deviation {:.4}, Mach {:.3}",
+        soft.f64("max_density_deviation"),
+        soft.f64("max_mach")
+    );
     assert!(
         err.contains("warning: the fluid density varied by up to"),
         "{err}"
