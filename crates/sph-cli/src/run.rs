@@ -7,6 +7,7 @@ use sph_core::model::Registry;
 use sph_core::neighbours::NeighbourGrid;
 use sph_core::particles::Particles;
 use sph_core::probes::Cadence;
+use sph_core::schedule::SphSet;
 use sph_core::simulation::SimClock;
 use sph_core::simulation::Simulation;
 use sph_core::timestep::DtStats;
@@ -342,6 +343,19 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
             .phase_seconds()
             .iter()
             .map(|(phase, secs)| (format!("{phase:?}").to_lowercase(), *secs))
+            .collect(),
+        stage_seconds: sim
+            .stage_times()
+            .grouped()
+            .iter()
+            .map(|(name, secs)| (name.to_string(), *secs))
+            .collect(),
+        set_seconds: SphSet::ALL
+            .iter()
+            .map(|set| {
+                let name = format!("{set:?}");
+                (name, sim.stage_times().seconds(*set))
+            })
             .collect(),
         particles_outside_domain: sim.world().resource::<NeighbourGrid<V>>().outside(),
         leaving_policy: format!("{:?}", scene.leaving),

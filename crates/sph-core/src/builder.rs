@@ -6,6 +6,7 @@ use crate::forces::body::{BodyForce, BodyForceModel, body_force};
 use crate::kernel::{Kernel, KernelKind};
 use crate::material::{Material, MaterialId, Materials};
 use crate::motion::{WallMotion, WallMotionFn, WallMotions, move_walls};
+use crate::interaction::{PairStage, PairTerm, PairTerms, pair_pass};
 use crate::neighbours::{NeighbourGrid, NeighbourList, build_neighbour_list, wrap_periodic};
 use crate::particles::{Particles, build_neighbours, gather, scatter};
 use crate::schedule::{PhaseSchedules, SphSet};
@@ -174,6 +175,7 @@ pub struct SimBuilder<V: Vector> {
     motions: Vec<Box<dyn WallMotionFn<V>>>,
     shape_motion: Vec<Option<u16>>,
     current_shape: usize,
+    neighbour_list: bool,
 }
 
 fn record<C>(fluid: bool, wall: bool) -> ComponentRecord {
@@ -215,7 +217,7 @@ impl<V: Vector> SimBuilder<V> {
             config.kernel.support() * config.h,
             config.domain,
         ));
-        world.insert_resource(NeighbourList::default());
+        world.insert_resource(PairTerms::<V>::default());
         world.insert_resource(SimClock::default());
         world.insert_resource(DtLimits::default());
         world.insert_resource(DtStats::default());
@@ -260,6 +262,7 @@ impl<V: Vector> SimBuilder<V> {
             motions: Vec::new(),
             shape_motion: Vec::new(),
             current_shape: 0,
+            neighbour_list: false,
         };
         b.persist_component::<Position<V>>()
             .persist_component::<Velocity<V>>()
@@ -277,7 +280,6 @@ impl<V: Vector> SimBuilder<V> {
         b.add_systems(SphSet::TimeStep, (acoustic_limit::<V>, force_limit::<V>));
         b.add_systems(SphSet::ChooseDt, choose_dt);
         b.add_systems(SphSet::Neighbours, build_neighbours::<V>);
-        crate::with_kernel!(b.config.kernel, K => b.add_systems(SphSet::Neighbours, build_neighbour_list::<V, K>));
         if periodic.is_some() {
             b.add_systems(SphSet::Constraints, wrap_periodic::<V>);
         }
@@ -327,6 +329,46 @@ impl<V: Vector> SimBuilder<V> {
     ) -> &mut Self {
         self.schedules.add(set, systems);
         self
+    }
+
+    /// Adds a sum over neighbours to the [pair pass](crate::interaction) of `stage`, after
+    /// the terms already there.
+    pub fn add_pair_term(&mut self, stage: PairStage, term: impl PairTerm<V>) -> &mut Self {
+        self.world.resource_mut::<PairTerms<V>>().push(stage, term);
+        self
+    }
+
+    /// Has the [`NeighbourList`] rebuilt at every evaluation, for systems that read it (the
+    /// pair terms of the [pair pass](crate::interaction) do not need it).
+    pub fn use_neighbour_list(&mut self) -> &mut Self {
+        if !self.neighbour_list {
+            self.neighbour_list = true;
+            self.world.insert_resource(NeighbourList::default());
+            crate::with_kernel!(self.config.kernel, K => self.add_systems(SphSet::Neighbours, build_neighbour_list::<V, K>));
+        }
+        self
+    }
+
+    /// Adds the pair passes: the density terms join the force pass unless a wall model
+    /// sits between them (see [`PairTerms`]).
+    fn add_pair_passes(&mut self) {
+        let mut terms = self.world.resource_mut::<PairTerms<V>>();
+        let separate = self.schedules.has_systems(SphSet::Boundaries);
+        if !separate {
+            terms.merge();
+        }
+        let (density, forces) = (
+            terms.count(PairStage::Density) > 0,
+            terms.count(PairStage::Forces) > 0,
+        );
+        crate::with_kernel!(self.config.kernel, K => {
+            if density {
+                self.add_systems(SphSet::Density, pair_pass::<V, K, 0>);
+            }
+            if forces {
+                self.add_systems(SphSet::Forces, pair_pass::<V, K, 1>);
+            }
+        });
     }
 
     /// Adds a body force `a(x, v)` acting on every fluid particle.
@@ -478,6 +520,7 @@ impl<V: Vector> SimBuilder<V> {
 
     /// Spawns the particles and returns the simulation.
     pub fn finish(mut self) -> Simulation<V> {
+        self.add_pair_passes();
         let volume = self.config.dx.powi(V::DIM as i32);
         let materials = std::mem::take(&mut self.config.materials);
         let several = materials.len() > 1;

@@ -22,6 +22,7 @@ pub mod forces;
 pub mod height_gauge;
 pub mod initial;
 pub mod integrate;
+pub mod interaction;
 pub mod kernel;
 pub mod material;
 pub mod model;

@@ -237,6 +237,39 @@ impl<V: Vector> NeighbourGrid<V> {
         }
     }
 
+    /// The candidates of a point `x` on a grid without periodic axes: calls `f` with each
+    /// run of particle indices (three adjacent cells of one row, in increasing cell order)
+    /// that holds every particle within the radius of `x`, along with farther ones. Returns
+    /// `false`, calling nothing, when an axis is periodic (use [`Self::for_each_near`]).
+    #[inline(always)]
+    pub fn candidate_runs(&self, x: V, mut f: impl FnMut(&[u32])) -> bool {
+        if self.periodicity.any() {
+            return false;
+        }
+        let c = self.cell_coords(x);
+        let x0 = c[0].saturating_sub(1);
+        let x1 = (c[0] + 1).min(self.dims[0] - 1);
+        let (y0, y1) = (c[1].saturating_sub(1), (c[1] + 1).min(self.dims[1] - 1));
+        let (z0, z1) = if V::DIM == 3 {
+            (c[2].saturating_sub(1), (c[2] + 1).min(self.dims[2] - 1))
+        } else {
+            (0, 0)
+        };
+        for cz in z0..=z1 {
+            for cy in y0..=y1 {
+                let first = self.cell_index([x0, cy, cz]);
+                let last = self.cell_index([x1, cy, cz]);
+                f(&self.sorted[self.cell_start[first] as usize..self.cell_start[last + 1] as usize]);
+            }
+        }
+        true
+    }
+
+    /// The interaction radius.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
     /// [`Self::for_each_near`] with wrapped cells and nearest images: each axis visits its
     /// distinct neighbouring cells (one or two when a period holds fewer than three cells).
     fn for_each_near_periodic(
@@ -302,6 +335,27 @@ impl<V: Vector> NeighbourGrid<V> {
     #[inline(always)]
     pub fn for_each_neighbour(&self, pos: &[V], a: usize, f: impl FnMut(usize, V, f64)) {
         self.for_each_near(pos, a, pos[a], f);
+    }
+
+    /// Writes into `rank` the position of every particle when fluid (`0..n_fluid`) and walls
+    /// are each sorted by their cell at the last build, stable in index: the same order as
+    /// [`Self::sort_ranks`] on the build's positions, read off the build instead of binned
+    /// again. Returns `false`, writing nothing, when `rank` does not match the build's count.
+    pub fn ranks_by_cell(&self, n_fluid: usize, rank: &mut [u32]) -> bool {
+        if rank.len() != self.sorted.len() {
+            return false;
+        }
+        let (mut fluid, mut wall) = (0u32, n_fluid as u32);
+        for &i in &self.sorted {
+            let next = if (i as usize) < n_fluid {
+                &mut fluid
+            } else {
+                &mut wall
+            };
+            rank[i as usize] = *next;
+            *next += 1;
+        }
+        true
     }
 
     /// Writes into `rank` the position of each particle of `range` when that range is sorted
@@ -669,5 +723,20 @@ mod tests {
         let set: BTreeSet<u32> = rank.iter().copied().collect();
         assert_eq!(set.len(), 50);
         assert_eq!(*set.iter().max().unwrap(), 49);
+    }
+
+    #[test]
+    fn ranks_read_off_the_build_match_a_fresh_sort() {
+        let pos: Vec<DVec2> = (0..80)
+            .map(|i| DVec2::new((i * 37 % 80) as f64 * 0.0125, (i * 11 % 80) as f64 * 0.0125))
+            .collect();
+        let mut g = NeighbourGrid::new(0.1, None);
+        g.build(&pos);
+        let (mut fresh, mut read) = (vec![0; 80], vec![0; 80]);
+        g.sort_ranks(&pos, 0..30, &mut Vec::new(), &mut fresh);
+        g.sort_ranks(&pos, 30..80, &mut Vec::new(), &mut fresh);
+        assert!(g.ranks_by_cell(30, &mut read));
+        assert_eq!(read, fresh);
+        assert!(!g.ranks_by_cell(30, &mut [0; 79]));
     }
 }

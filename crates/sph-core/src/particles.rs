@@ -197,7 +197,7 @@ pub type ScatterQuery<'w, 's, V> = Query<
 >;
 
 /// Copies [`Particles`] back into components and assigns each particle the slot it takes
-/// when the arrays are sorted by grid cell.
+/// when the arrays are sorted by grid cell (the cells of the last neighbour search).
 pub fn scatter<V: Vector>(
     mut parts: ResMut<Particles<V>>,
     grid: Res<NeighbourGrid<V>>,
@@ -207,8 +207,10 @@ pub fn scatter<V: Vector>(
     let n = p.len();
     let mut ranks = std::mem::take(&mut p.ranks);
     ranks.resize(n, 0);
-    grid.sort_ranks(&p.pos, 0..p.n_fluid, &mut p.counts, &mut ranks);
-    grid.sort_ranks(&p.pos, p.n_fluid..n, &mut p.counts, &mut ranks);
+    if !grid.ranks_by_cell(p.n_fluid, &mut ranks) {
+        grid.sort_ranks(&p.pos, 0..p.n_fluid, &mut p.counts, &mut ranks);
+        grid.sort_ranks(&p.pos, p.n_fluid..n, &mut p.counts, &mut ranks);
+    }
     p.next_entity.resize(n, Entity::PLACEHOLDER);
     for (e, mut slot, mut x, mut v, mut rho, mut pressure, a, drho) in q.iter_mut() {
         let s = slot.0 as usize;

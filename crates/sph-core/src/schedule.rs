@@ -96,6 +96,70 @@ impl SphSet {
     }
 }
 
+/// The timing mark that runs just before a set.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct Mark(SphSet);
+
+/// Wall seconds spent in each set so far, like DualSPHysics' timers: a mark system before
+/// every set closes the running interval and opens the set's own, and
+/// [`StageTimes::close`] ends the last one when a phase finishes.
+#[derive(Resource, Debug, Clone)]
+pub struct StageTimes {
+    seconds: [f64; SphSet::ALL.len()],
+    current: Option<(SphSet, std::time::Instant)>,
+}
+
+impl Default for StageTimes {
+    fn default() -> Self {
+        StageTimes {
+            seconds: [0.0; SphSet::ALL.len()],
+            current: None,
+        }
+    }
+}
+
+impl StageTimes {
+    fn enter(&mut self, set: SphSet) {
+        let now = std::time::Instant::now();
+        self.close_at(now);
+        self.current = Some((set, now));
+    }
+
+    fn close_at(&mut self, now: std::time::Instant) {
+        if let Some((set, since)) = self.current.take() {
+            self.seconds[set as usize] += (now - since).as_secs_f64();
+        }
+    }
+
+    /// Ends the interval of the set that ran last.
+    pub fn close(&mut self) {
+        self.close_at(std::time::Instant::now());
+    }
+
+    /// Seconds spent in `set`.
+    pub fn seconds(&self, set: SphSet) -> f64 {
+        self.seconds[set as usize]
+    }
+
+    /// The wall time grouped as DualSPHysics reports it: neighbours (grid and list),
+    /// density (density and equation of state), boundaries (wall models and constraints),
+    /// forces, integration (time step and integrator), output (probes and files), and
+    /// the framework's own work (gather, scatter and diagnostics) as `sync`.
+    pub fn grouped(&self) -> [(&'static str, f64); 7] {
+        use SphSet::*;
+        let s = |sets: &[SphSet]| sets.iter().map(|x| self.seconds(*x)).sum::<f64>();
+        [
+            ("neighbours", s(&[Neighbours])),
+            ("density", s(&[Density, EquationOfState])),
+            ("boundaries", s(&[Boundaries, Constraints])),
+            ("forces", s(&[Forces])),
+            ("integration", s(&[TimeStep, ChooseDt, PreStep, Integrate])),
+            ("output", s(&[Output])),
+            ("sync", s(&[Gather, Scatter, Diagnostics])),
+        ]
+    }
+}
+
 /// One position inside a set: systems added to the same set are chained in insertion order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 struct Seq(SphSet, usize);
@@ -127,6 +191,17 @@ impl PhaseSchedules {
                 .collect();
             for w in sets.windows(2) {
                 s.configure_sets(w[1].after(w[0]));
+            }
+            // A timing mark starts each set (see `StageTimes`).
+            for set in &sets {
+                let set = *set;
+                s.configure_sets(Mark(set).before(set));
+                s.add_systems(
+                    (move |mut t: ResMut<StageTimes>| t.enter(set)).in_set(Mark(set)),
+                );
+            }
+            for w in sets.windows(2) {
+                s.configure_sets(Mark(w[1]).after(w[0]));
             }
             // A diverged state is neither copied back nor written: the world and the output
             // files keep the last good state.
@@ -163,6 +238,11 @@ impl PhaseSchedules {
 
     pub(crate) fn run(&mut self, phase: Phase, world: &mut World) {
         self.schedules[phase.index()].run(world);
+    }
+
+    /// Whether any system was added to `set`.
+    pub(crate) fn has_systems(&self, set: SphSet) -> bool {
+        self.seq.get(&set).is_some_and(|k| *k > 0)
     }
 
     pub(crate) fn get_mut(&mut self, phase: Phase) -> &mut Schedule {

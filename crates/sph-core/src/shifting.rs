@@ -78,6 +78,7 @@ impl Model for FickianShifting {
             threshold,
             shifts: Vec::new(),
         });
+        b.use_neighbour_list();
         crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Constraints, shift_particles::<V, K>));
         Ok(())
     }

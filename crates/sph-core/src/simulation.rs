@@ -4,7 +4,7 @@ use crate::builder::ComponentRecord;
 use crate::checkpoint::{Checkpoint, CheckpointError};
 use crate::diagnostics::{Divergence, RunStatus};
 use crate::particles::{Particles, gather};
-use crate::schedule::{Phase, PhaseSchedules, SphSet};
+use crate::schedule::{Phase, PhaseSchedules, SphSet, StageTimes};
 use crate::timestep::StepCap;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
@@ -73,6 +73,7 @@ impl<V: Vector> Simulation<V> {
         components: Vec<ComponentRecord>,
     ) -> Self {
         world.insert_resource(StageCount(stages));
+        world.init_resource::<StageTimes>();
         Simulation {
             world,
             schedules,
@@ -126,12 +127,18 @@ impl<V: Vector> Simulation<V> {
     fn run(&mut self, phase: Phase) {
         let start = std::time::Instant::now();
         self.schedules.run(phase, &mut self.world);
+        self.world.resource_mut::<StageTimes>().close();
         self.phase_seconds[phase as usize] += start.elapsed().as_secs_f64();
     }
 
     /// Wall seconds spent in each phase so far (Begin, Evaluate, Integrate, End).
     pub fn phase_seconds(&self) -> [(Phase, f64); 4] {
         [0, 1, 2, 3].map(|i| (Phase::ALL[i], self.phase_seconds[i]))
+    }
+
+    /// Wall seconds spent in each set so far.
+    pub fn stage_times(&self) -> &StageTimes {
+        self.world.resource::<StageTimes>()
     }
 
     fn status(&self) -> Result<(), Divergence> {

@@ -67,6 +67,13 @@ pub struct Summary {
     /// density, pressure and forces (`evaluate`), updates (`integrate`), diagnostics, scatter
     /// and output (`end`).
     pub phase_seconds: std::collections::BTreeMap<String, f64>,
+    /// Wall seconds per stage, as DualSPHysics' timers report them: `neighbours` (grid and
+    /// list), `density` (density and equation of state), `boundaries` (wall models and
+    /// constraints), `forces`, `integration` (time step and integrator), `output` (probes
+    /// and files) and `sync` (gather, scatter and divergence checks).
+    pub stage_seconds: std::collections::BTreeMap<String, f64>,
+    /// Wall seconds of every system set of the step (see `sph_core::schedule::SphSet`).
+    pub set_seconds: std::collections::BTreeMap<String, f64>,
     /// Particles outside the nominal domain (tank and margin) at the end.
     pub particles_outside_domain: usize,
     /// The scene's policy for particles leaving the domain (`Keep`, `Remove`, `Stop`).

@@ -98,6 +98,7 @@ impl Model for GeneralizedWall {
             states: Vec::new(),
             own: Vec::new(),
         });
+        b.use_neighbour_list();
         crate::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Boundaries, extrapolate_wall_state::<V, K>));
         b.add_systems(SphSet::Constraints, restore_wall_velocity::<V>);
         Ok(())

@@ -12,14 +12,12 @@
 //! (Colagrossi & Landrini 2003, eq. 2.4) and diffusion acts only within a material, with that
 //! material's `rho0`, `c0` and `B` (see [`crate::material`]).
 
-use crate::builder::{FluidProperties, Gravity, SimBuilder};
+use crate::builder::SimBuilder;
 use crate::eos::TaitTable;
+use crate::interaction::{Neighbour, PairStage, PairSum, PairTerm};
 use crate::model::{BuildError, Model, ParamError, Slot};
-use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
-use crate::schedule::SphSet;
 use crate::vector::Vector;
-use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -65,7 +63,7 @@ impl Model for ContinuityDensity {
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
         let tait = b.world_mut().get_resource::<TaitTable>().cloned();
         let materials = b.config().materials.clone();
-        let per_material = match (self.diffusion, tait) {
+        let per_material: Vec<DiffusionConstants> = match (self.diffusion, tait) {
             (DensityDiffusion::Fourtakas { .. }, None) => {
                 return Err(BuildError::Requires {
                     model: "Continuity with Fourtakas diffusion".into(),
@@ -93,24 +91,33 @@ impl Model for ContinuityDensity {
                 })
                 .collect(),
         };
-        b.insert_resource(ContinuityConfig {
-            diffusion: self.diffusion,
-            per_material,
-        });
+        let h = b.config().h;
+        let (delta, fourtakas) = match self.diffusion {
+            DensityDiffusion::None => (0.0, false),
+            DensityDiffusion::MolteniColagrossi { delta } => (delta, false),
+            DensityDiffusion::Fourtakas { delta } => (delta, true),
+        };
+        let g = b.config().gravity;
+        let term = || ContinuityTerm {
+            per_material: per_material.clone(),
+            delta,
+            h,
+            g,
+            vol: Vec::new(),
+        };
+        let several = materials.len() > 1;
         b.use_density_rate();
-        b.add_systems(SphSet::Density, continuity::<V>);
+        // The variant with the loops the scene needs, chosen once here.
+        match (several, delta > 0.0, fourtakas) {
+            (false, false, _) => b.add_pair_term(PairStage::Density, Continuity::<V, false, 0>(term())),
+            (false, true, false) => b.add_pair_term(PairStage::Density, Continuity::<V, false, 1>(term())),
+            (false, true, true) => b.add_pair_term(PairStage::Density, Continuity::<V, false, 2>(term())),
+            (true, false, _) => b.add_pair_term(PairStage::Density, Continuity::<V, true, 0>(term())),
+            (true, true, false) => b.add_pair_term(PairStage::Density, Continuity::<V, true, 1>(term())),
+            (true, true, true) => b.add_pair_term(PairStage::Density, Continuity::<V, true, 2>(term())),
+        };
         Ok(())
     }
-}
-
-/// Resolved parameters of [`continuity`].
-#[derive(Resource, Clone, Debug)]
-pub struct ContinuityConfig {
-    /// Diffusion term.
-    pub diffusion: DensityDiffusion,
-    /// Constants of the diffusion term, per material (in the order of
-    /// [`Materials`](crate::material::Materials)).
-    pub per_material: Vec<DiffusionConstants>,
 }
 
 /// The constants density diffusion needs for one material.
@@ -126,53 +133,70 @@ pub struct DiffusionConstants {
     pub inv_gamma: f64,
 }
 
-/// Density rate of every particle from the continuity equation plus diffusion.
-pub fn continuity<V: Vector>(
-    mut parts: ResMut<Particles<V>>,
-    list: Res<NeighbourList>,
-    cfg: Res<ContinuityConfig>,
-    props: Res<FluidProperties>,
-    gravity: Res<Gravity<V>>,
-) {
-    let p = &mut *parts;
-    let (pos, vel, mass, rho, nf) = (&p.pos, &p.vel, &p.mass, &p.rho, p.n_fluid);
-    let material = &p.material;
-    let several = !material.is_empty();
-    let h = props.h;
-    let eta2 = 0.01 * h * h;
-    let (delta, fourtakas) = match cfg.diffusion {
-        DensityDiffusion::None => (0.0, false),
-        DensityDiffusion::MolteniColagrossi { delta } => (delta, false),
-        DensityDiffusion::Fourtakas { delta } => (delta, true),
-    };
-    let diffuse = delta > 0.0;
-    let g = gravity.0;
-    p.drho
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(256)
-        .for_each(|(a, out)| {
-            let (va, rho_a) = (vel[a], rho[a]);
-            let fluid_a = a < nf;
-            let m_a = if several { material[a] } else { 0 };
-            let k = cfg.per_material[usize::from(m_a)];
-            let (mut d, mut diff) = (0.0, 0.0);
-            list.for_each(pos, a, |b, r_ab, f| {
-                let rate = mass[b] * f * (va - vel[b]).dot(r_ab);
-                d += if several { rate / rho[b] } else { rate };
-                if diffuse && fluid_a && b < nf && (!several || material[b] == m_a) {
-                    let mut psi = rho_a - rho[b];
-                    if fourtakas {
-                        psi -= k.rho0 * (pow_1p(k.hydro * g.dot(r_ab), k.inv_gamma) - 1.0);
-                    }
-                    // r dW/dr = F r^2.
-                    let r2 = r_ab.length_squared();
-                    diff += 2.0 * psi * f * r2 / (r2 + eta2) * mass[b] / rho[b];
+/// Resolved parameters of the continuity term.
+#[derive(Clone, Debug)]
+struct ContinuityTerm<V: Vector> {
+    per_material: Vec<DiffusionConstants>,
+    delta: f64,
+    h: f64,
+    g: V,
+    /// `m_b / rho_b` of every particle, for the pass under way.
+    vol: Vec<f64>,
+}
+
+/// The continuity rate with diffusion `DIFFUSION` (0 none, 1 Molteni-Colagrossi,
+/// 2 Fourtakas), for one material or `SEVERAL`.
+struct Continuity<V: Vector, const SEVERAL: bool, const DIFFUSION: u8>(ContinuityTerm<V>);
+
+impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
+    for Continuity<V, SEVERAL, DIFFUSION>
+{
+    fn prepare(&mut self, parts: &Particles<V>) {
+        let t = &mut self.0;
+        if SEVERAL || DIFFUSION > 0 {
+            t.vol.resize(parts.len(), 0.0);
+            t.vol
+                .par_iter_mut()
+                .zip(parts.mass.par_iter().zip(parts.rho.par_iter()))
+                .with_min_len(1024)
+                .for_each(|(v, (m, r))| *v = m / r);
+        }
+    }
+
+    #[inline(always)]
+    fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
+        let t = &self.0;
+        let (vel, mass, rho, vol, nf) = (&p.vel, &p.mass, &p.rho, &t.vol, p.n_fluid);
+        let (va, rho_a) = (vel[a], rho[a]);
+        let m_a = if SEVERAL { p.material[a] } else { 0 };
+        let k = t.per_material[usize::from(m_a)];
+        let mut d = 0.0;
+        for n in nbrs {
+            let b = n.b;
+            d += if SEVERAL {
+                vol[b] * n.f * (va - vel[b]).dot(n.r)
+            } else {
+                mass[b] * n.f * (va - vel[b]).dot(n.r)
+            };
+        }
+        let d = if SEVERAL { rho_a * d } else { d };
+        let mut diff = 0.0;
+        if DIFFUSION > 0 && a < nf {
+            for n in nbrs {
+                let b = n.b;
+                if b >= nf || (SEVERAL && p.material[b] != m_a) {
+                    continue;
                 }
-            });
-            let d = if several { rho_a * d } else { d };
-            *out = d + delta * h * k.c0 * diff;
-        });
+                let mut psi = rho_a - rho[b];
+                if DIFFUSION == 2 {
+                    psi -= k.rho0 * (pow_1p(k.hydro * t.g.dot(n.r), k.inv_gamma) - 1.0);
+                }
+                // r dW/dr = F r^2.
+                diff += 2.0 * psi * n.f * n.r2 * n.inv_r2 * vol[b];
+            }
+        }
+        sum.drho += d + t.delta * t.h * k.c0 * diff;
+    }
 }
 
 /// `(1 + x)^e`: a third-order Taylor series for `|x| < 1e-3` (relative error below 1e-12,

@@ -4,18 +4,16 @@
 //! `rho_ab = (rho_a + rho_b) / 2`; zero for receding pairs. With several materials `c0` is
 //! the pair's mean `(c_a + c_b) / 2`.
 
-use crate::builder::{FluidProperties, SimBuilder};
-use crate::material::Materials;
+use crate::builder::SimBuilder;
+use crate::interaction::{Neighbour, PairStage, PairSum, PairTerm};
 use crate::model::{BuildError, Model, ParamError, Slot};
-use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
-use crate::schedule::SphSet;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Artificial viscosity parameters.
+/// (A resource too, for wall models that take the same dissipation.)
 #[derive(Resource, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArtificialViscosity {
@@ -35,47 +33,55 @@ impl Model for ArtificialViscosity {
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
         b.insert_resource(*self);
-        b.add_systems(SphSet::Forces, artificial_viscosity::<V>);
+        let h = b.config().h;
+        let materials = &b.config().materials;
+        let term = ViscosityTerm {
+            alpha_c: materials.iter().map(|m| self.alpha * m.sound_speed).collect(),
+            beta: self.beta,
+            h,
+        };
+        if materials.len() > 1 {
+            b.add_pair_term(PairStage::Forces, Viscosity::<true>(term));
+        } else {
+            b.add_pair_term(PairStage::Forces, Viscosity::<false>(term));
+        }
         Ok(())
     }
 }
 
-/// Adds the artificial-viscosity acceleration to every fluid particle.
-pub fn artificial_viscosity<V: Vector>(
-    mut parts: ResMut<Particles<V>>,
-    list: Res<NeighbourList>,
-    visc: Res<ArtificialViscosity>,
-    props: Res<FluidProperties>,
-    materials: Res<Materials>,
-) {
-    let p = &mut *parts;
-    let (pos, vel, mass, rho, material) = (&p.pos, &p.vel, &p.mass, &p.rho, &p.material);
-    let h = props.h;
-    let eta2 = 0.01 * h * h;
-    let beta = visc.beta;
-    let several = !material.is_empty();
-    let alpha_c_of = |a: usize, b: usize| {
-        if several {
-            let c = |i: usize| materials.0[usize::from(material[i])].sound_speed;
-            visc.alpha * 0.5 * (c(a) + c(b))
-        } else {
-            visc.alpha * props.sound_speed
+/// Resolved parameters: `alpha c0` of every material.
+struct ViscosityTerm {
+    alpha_c: Vec<f64>,
+    beta: f64,
+    h: f64,
+}
+
+/// The artificial-viscosity term of the pair pass, for one material or `SEVERAL`.
+struct Viscosity<const SEVERAL: bool>(ViscosityTerm);
+
+impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
+    #[inline(always)]
+    fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
+        if !p.is_fluid(a) {
+            return;
         }
-    };
-    p.acc
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(256)
-        .for_each(|(a, acc)| {
-            let mut s = V::ZERO;
-            list.for_each(pos, a, |b, r_ab, f| {
-                let vr = (vel[a] - vel[b]).dot(r_ab);
-                if vr < 0.0 {
-                    let mu = h * vr / (r_ab.length_squared() + eta2);
-                    let pi = (-alpha_c_of(a, b) * mu + beta * mu * mu) / (0.5 * (rho[a] + rho[b]));
-                    s -= r_ab * (f * mass[b] * pi);
-                }
-            });
-            *acc += s;
-        });
+        let t = &self.0;
+        let (vel, mass, rho, material) = (&p.vel, &p.mass, &p.rho, &p.material);
+        let (va, rho_a) = (vel[a], rho[a]);
+        let mut s = V::ZERO;
+        for n in nbrs {
+            let b = n.b;
+            // Receding pairs (v_ab . r_ab >= 0) give mu = 0, so no branch is needed.
+            let vr = (va - vel[b]).dot(n.r).min(0.0);
+            let alpha_c = if SEVERAL {
+                0.5 * (t.alpha_c[usize::from(material[a])] + t.alpha_c[usize::from(material[b])])
+            } else {
+                t.alpha_c[0]
+            };
+            let mu = t.h * vr * n.inv_r2;
+            let pi = (-alpha_c * mu + t.beta * mu * mu) / (0.5 * (rho_a + rho[b]));
+            s -= n.r * (n.f * mass[b] * pi);
+        }
+        sum.acc += s;
+    }
 }

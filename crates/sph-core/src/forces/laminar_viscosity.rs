@@ -9,13 +9,12 @@
 
 use crate::builder::SimBuilder;
 use crate::model::{BuildError, Model, ParamError, Slot};
-use crate::neighbours::NeighbourList;
+use crate::interaction::{Neighbour, PairStage, PairSum, PairTerm};
 use crate::particles::Particles;
 use crate::schedule::SphSet;
 use crate::timestep::DtLimits;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Laminar viscosity parameters.
@@ -52,9 +51,13 @@ impl Model for LaminarViscosity {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
+        if nu.len() > 1 {
+            b.add_pair_term(PairStage::Forces, LaminarTerm::<true> { nu: nu.clone() });
+        } else {
+            b.add_pair_term(PairStage::Forces, LaminarTerm::<false> { nu: nu.clone() });
+        }
         b.insert_resource(KinematicViscosity(nu));
         b.add_systems(SphSet::TimeStep, viscous_limit::<V>);
-        b.add_systems(SphSet::Forces, laminar_viscosity::<V>);
         Ok(())
     }
 }
@@ -76,47 +79,42 @@ pub fn viscous_limit<V: Vector>(
     }
 }
 
-/// Adds the laminar viscous acceleration to every fluid particle.
-pub fn laminar_viscosity<V: Vector>(
-    mut parts: ResMut<Particles<V>>,
-    list: Res<NeighbourList>,
-    visc: Res<KinematicViscosity>,
-    props: Res<crate::builder::FluidProperties>,
-) {
-    let p = &mut *parts;
-    let (pos, vel, mass, rho, material, nf) =
-        (&p.pos, &p.vel, &p.mass, &p.rho, &p.material, p.n_fluid);
-    let h = props.h;
-    let eta2 = 0.01 * h * h;
-    let several = !material.is_empty();
-    let nu = visc.0[0];
-    p.acc
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(256)
-        .for_each(|(a, acc)| {
-            let mut s = V::ZERO;
-            let nu_a = if several {
-                visc.0[usize::from(material[a])]
-            } else {
-                nu
-            };
-            list.for_each(pos, a, |b, r_ab, f| {
-                // r_ab . grad W / (r^2 + eta^2) = F r^2 / (r^2 + eta^2).
-                let r2 = r_ab.length_squared();
-                let mu_sum = if several {
-                    let nu_b = if b < nf {
-                        visc.0[usize::from(material[b])]
-                    } else {
-                        nu_a
-                    };
-                    rho[a] * nu_a + rho[b] * nu_b
+/// The laminar-viscosity term of the pair pass, for one material or `SEVERAL`.
+struct LaminarTerm<const SEVERAL: bool> {
+    nu: Vec<f64>,
+}
+
+impl<V: Vector, const SEVERAL: bool> PairTerm<V> for LaminarTerm<SEVERAL> {
+    #[inline(always)]
+    fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
+        if !p.is_fluid(a) {
+            return;
+        }
+        let (vel, mass, rho, material, nf) = (&p.vel, &p.mass, &p.rho, &p.material, p.n_fluid);
+        let nu = self.nu[0];
+        let nu_a = if SEVERAL {
+            self.nu[usize::from(material[a])]
+        } else {
+            nu
+        };
+        let (va, rho_a) = (vel[a], rho[a]);
+        let mut s = V::ZERO;
+        for n in nbrs {
+            let b = n.b;
+            // r_ab . grad W / (r^2 + eta^2) = F r^2 / (r^2 + eta^2).
+            let mu_sum = if SEVERAL {
+                let nu_b = if b < nf {
+                    self.nu[usize::from(material[b])]
                 } else {
-                    nu * (rho[a] + rho[b])
+                    nu_a
                 };
-                let coef = mass[b] * mu_sum / (rho[a] * rho[b]) * f * r2 / (r2 + eta2);
-                s += (vel[a] - vel[b]) * coef;
-            });
-            *acc += s;
-        });
+                rho_a * nu_a + rho[b] * nu_b
+            } else {
+                nu * (rho_a + rho[b])
+            };
+            let coef = mass[b] * mu_sum / (rho_a * rho[b]) * n.f * n.r2 * n.inv_r2;
+            s += (va - vel[b]) * coef;
+        }
+        sum.acc += s;
+    }
 }

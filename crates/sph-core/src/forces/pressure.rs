@@ -4,12 +4,10 @@
 //! Antisymmetric in a and b, so it conserves linear momentum exactly (to round-off).
 
 use crate::builder::SimBuilder;
+use crate::interaction::{Neighbour, PairStage, PairSum, PairTerm};
 use crate::model::{BuildError, Model, Slot};
-use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
-use crate::schedule::SphSet;
 use crate::vector::Vector;
-use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -22,25 +20,39 @@ impl Model for PressureGradient {
     const SLOT: Slot = Slot::Force;
     const HAS_PARAMS: bool = false;
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        b.add_systems(SphSet::Forces, pressure_gradient::<V>);
+        b.add_pair_term(PairStage::Forces, PressureTerm::default());
         Ok(())
     }
 }
 
-/// Adds the pressure acceleration to every fluid particle.
-pub fn pressure_gradient<V: Vector>(mut parts: ResMut<Particles<V>>, list: Res<NeighbourList>) {
-    let p = &mut *parts;
-    let (pos, mass, rho, pr) = (&p.pos, &p.mass, &p.rho, &p.p);
-    p.acc
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(256)
-        .for_each(|(a, acc)| {
-            let pa = pr[a] / (rho[a] * rho[a]);
-            let mut s = V::ZERO;
-            list.for_each(pos, a, |b, r_ab, f| {
-                s -= r_ab * (f * mass[b] * (pa + pr[b] / (rho[b] * rho[b])));
-            });
-            *acc += s;
-        });
+/// The pressure term of the pair pass; keeps `P_b / rho_b^2` of every particle for the pass
+/// under way.
+#[derive(Default)]
+struct PressureTerm {
+    p_rho2: Vec<f64>,
+}
+
+impl<V: Vector> PairTerm<V> for PressureTerm {
+    fn prepare(&mut self, parts: &Particles<V>) {
+        self.p_rho2.resize(parts.len(), 0.0);
+        self.p_rho2
+            .par_iter_mut()
+            .zip(parts.p.par_iter().zip(parts.rho.par_iter()))
+            .with_min_len(1024)
+            .for_each(|(q, (p, rho))| *q = p / (rho * rho));
+    }
+
+    #[inline(always)]
+    fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
+        if !p.is_fluid(a) {
+            return;
+        }
+        let (mass, q) = (&p.mass, &self.p_rho2);
+        let qa = q[a];
+        let mut s = V::ZERO;
+        for n in nbrs {
+            s -= n.r * (n.f * mass[n.b] * (qa + q[n.b]));
+        }
+        sum.acc += s;
+    }
 }

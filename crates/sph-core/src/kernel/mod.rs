@@ -33,6 +33,12 @@ pub trait KernelShape: Copy + Send + Sync + Default + 'static {
     fn f(q: f64) -> f64;
     /// Its derivative `df/dq` for `0 <= q < SUPPORT`.
     fn df(q: f64) -> f64;
+    /// `f'(q) / q` for `q > 0`, which a kernel whose derivative has a factor `q` (the
+    /// Wendland kernels) gives without a division.
+    #[inline(always)]
+    fn df_over_q(q: f64) -> f64 {
+        Self::df(q) / q
+    }
 }
 
 /// A kernel of a given shape and smoothing length in a given dimension.
@@ -93,6 +99,18 @@ impl<S: KernelShape> Kernel<S> {
     }
 
     /// `grad_a W_ab = (r_ab / r) dW/dr` with `r_ab = x_a - x_b`; zero for coincident points.
+    /// The gradient factor `F(r) = (dW/dr) / r`, so that `grad_a W_ab = F r_ab`; zero at
+    /// `r = 0` and beyond the support.
+    #[inline(always)]
+    pub fn grad_factor(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        if q < S::SUPPORT && q > 0.0 {
+            self.grad_norm * self.inv_h * S::df_over_q(q)
+        } else {
+            0.0
+        }
+    }
+
     #[inline(always)]
     pub fn grad_w<V: Vector>(&self, r_ab: V, r: f64) -> V {
         if r > 0.0 {

@@ -139,3 +139,24 @@ fn kernels_vanish_outside_their_support() {
         });
     });
 }
+
+fn grad_factor_matches<S: KernelShape>() {
+    let k = Kernel::<S>::new(0.3, 2);
+    for i in 1..200 {
+        let r = i as f64 * k.radius() / 199.0;
+        let want = k.dw_dr(r) / r;
+        let got = k.grad_factor(r);
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs().max(1e-9),
+            "{} at r = {r}: {got} against {want}",
+            S::NAME
+        );
+    }
+    assert_eq!(k.grad_factor(0.0), 0.0);
+    assert_eq!(k.grad_factor(k.radius()), 0.0);
+}
+
+#[test]
+fn the_gradient_factor_is_dw_dr_over_r() {
+    check_all(|kind| crate::with_kernel!(kind, K => grad_factor_matches::<K>()));
+}

@@ -27,4 +27,10 @@ impl KernelShape for WendlandC2 {
         let t = 1.0 - 0.5 * q;
         -5.0 * q * t * t * t
     }
+    /// `f'(q) / q = -5 (1 - q/2)^3`.
+    #[inline(always)]
+    fn df_over_q(q: f64) -> f64 {
+        let t = 1.0 - 0.5 * q;
+        -5.0 * t * t * t
+    }
 }

@@ -29,4 +29,11 @@ impl KernelShape for WendlandC4 {
         let t2 = t * t;
         -14.0 / 3.0 * q * t2 * t2 * t * (1.0 + 2.5 * q)
     }
+    /// `f'(q) / q = -14/3 (1 - q/2)^5 (1 + 5q/2)`.
+    #[inline(always)]
+    fn df_over_q(q: f64) -> f64 {
+        let t = 1.0 - 0.5 * q;
+        let t2 = t * t;
+        -14.0 / 3.0 * t2 * t2 * t * (1.0 + 2.5 * q)
+    }
 }
