@@ -283,14 +283,20 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
         checkpoint(sim, &mut io_error);
     }
     let max_steps = scene.limits.max_steps.unwrap_or(u64::MAX);
-    while outcome.is_ok() && io_error.is_none() && !sim.reached(end) && sim.steps() < max_steps {
-        outcome = sim.step_towards(end);
-        io_error = sim.world().resource::<OutputStatus>().error.clone();
-        if outcome.is_ok() {
-            checkpoint(sim, &mut io_error);
+    // The loop runs on a worker of the thread pool, so that the parallel loops of a step
+    // start on its own queue: started from outside, each would pass through rayon's global
+    // queue, which allocates a block every 63 of them.
+    rayon::scope(|_| {
+        while outcome.is_ok() && io_error.is_none() && !sim.reached(end) && sim.steps() < max_steps
+        {
+            outcome = sim.step_towards(end);
+            io_error = sim.world().resource::<OutputStatus>().error.clone();
+            if outcome.is_ok() {
+                checkpoint(sim, &mut io_error);
+            }
+            progress.update(sim.time(), sim.steps());
         }
-        progress.update(sim.time(), sim.steps());
-    }
+    });
     let step_limit = outcome.is_ok() && io_error.is_none() && !sim.reached(end);
     if outcome.is_ok() && io_error.is_none() && checkpoints.is_some() && !step_limit {
         io_error = write_checkpoint(sim, drive).err();

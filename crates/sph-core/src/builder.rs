@@ -3,10 +3,10 @@
 use crate::components::*;
 use crate::diagnostics::{RunStatus, check_divergence};
 use crate::forces::body::{BodyForce, BodyForceModel, body_force};
+use crate::interaction::{PairStage, PairTerm, PairTerms, pair_pass};
 use crate::kernel::{Kernel, KernelKind};
 use crate::material::{Material, MaterialId, Materials};
 use crate::motion::{WallMotion, WallMotionFn, WallMotions, move_walls};
-use crate::interaction::{PairStage, PairTerm, PairTerms, pair_pass};
 use crate::neighbours::{NeighbourGrid, NeighbourList, build_neighbour_list, wrap_periodic};
 use crate::particles::{Particles, build_neighbours, gather, scatter};
 use crate::schedule::{PhaseSchedules, SphSet};

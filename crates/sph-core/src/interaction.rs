@@ -81,6 +81,11 @@ pub struct PairSum<V: Vector> {
 /// }
 /// ```
 pub trait PairTerm<V: Vector>: Send + Sync + 'static {
+    /// The name `sph inspect` lists under the pass (default: the type's short name).
+    fn name(&self) -> String {
+        crate::simulation::short_type_name(std::any::type_name::<Self>())
+    }
+
     /// Called once per evaluation before the sweep, with exclusive access to the term: the
     /// place to compute per-particle factors (into buffers the term keeps).
     fn prepare(&mut self, _parts: &Particles<V>) {}
@@ -123,6 +128,11 @@ impl<V: Vector> PairTerms<V> {
     /// Number of terms in the pass of `stage`.
     pub fn count(&self, stage: PairStage) -> usize {
         self.passes[stage as usize].len()
+    }
+
+    /// The names of the terms of pass `pass` (0: density, 1: forces), in order.
+    pub fn names(&self, pass: usize) -> Vec<String> {
+        self.passes[pass].iter().map(|t| t.name()).collect()
     }
 
     /// Moves the density terms to the front of the force pass.

@@ -259,7 +259,8 @@ impl<V: Vector> NeighbourGrid<V> {
             for cy in y0..=y1 {
                 let first = self.cell_index([x0, cy, cz]);
                 let last = self.cell_index([x1, cy, cz]);
-                f(&self.sorted[self.cell_start[first] as usize..self.cell_start[last + 1] as usize]);
+                f(&self.sorted
+                    [self.cell_start[first] as usize..self.cell_start[last + 1] as usize]);
             }
         }
         true

@@ -96,6 +96,27 @@ impl SphSet {
     }
 }
 
+/// The mark system of `set`: `stage_mark<N>` with `N` its index in [`SphSet::ALL`].
+fn stage_mark(set: SphSet) -> ScheduleConfigs<ScheduleSystem> {
+    fn mark<const N: usize>(mut t: ResMut<StageTimes>) {
+        t.enter(SphSet::ALL[N]);
+    }
+    macro_rules! by_index {
+        ($($n:literal)*) => {
+            match set as usize {
+                $($n => mark::<$n>.into_configs(),)*
+                _ => unreachable!("14 sets"),
+            }
+        };
+    }
+    by_index!(0 1 2 3 4 5 6 7 8 9 10 11 12 13)
+}
+
+/// Whether a system name is that of a timing mark.
+pub(crate) fn is_stage_mark(name: &str) -> bool {
+    name.starts_with("mark<")
+}
+
 /// The timing mark that runs just before a set.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 struct Mark(SphSet);
@@ -194,11 +215,8 @@ impl PhaseSchedules {
             }
             // A timing mark starts each set (see `StageTimes`).
             for set in &sets {
-                let set = *set;
-                s.configure_sets(Mark(set).before(set));
-                s.add_systems(
-                    (move |mut t: ResMut<StageTimes>| t.enter(set)).in_set(Mark(set)),
-                );
+                s.configure_sets(Mark(*set).before(*set));
+                s.add_systems(stage_mark(*set).in_set(Mark(*set)));
             }
             for w in sets.windows(2) {
                 s.configure_sets(Mark(w[1]).after(w[0]));

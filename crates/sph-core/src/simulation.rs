@@ -237,8 +237,19 @@ impl<V: Vector> Simulation<V> {
                 .expect("schedule builds");
             if let Ok(systems) = schedule.systems() {
                 for (_, system) in systems {
-                    out.push((phase, short_type_name(&system.name().to_string())));
+                    let name = short_type_name(&system.name().to_string());
+                    if !crate::schedule::is_stage_mark(&name) {
+                        out.push((phase, name));
+                    }
                 }
+            }
+        }
+        // Each pair pass lists its terms.
+        let terms = self.world.resource::<crate::interaction::PairTerms<V>>();
+        for (_, name) in &mut out {
+            if name.starts_with("pair_pass<") {
+                let pass = usize::from(name.ends_with("1>"));
+                *name = format!("{name}: {}", terms.names(pass).join(", "));
             }
         }
         out

@@ -109,12 +109,24 @@ impl Model for ContinuityDensity {
         b.use_density_rate();
         // The variant with the loops the scene needs, chosen once here.
         match (several, delta > 0.0, fourtakas) {
-            (false, false, _) => b.add_pair_term(PairStage::Density, Continuity::<V, false, 0>(term())),
-            (false, true, false) => b.add_pair_term(PairStage::Density, Continuity::<V, false, 1>(term())),
-            (false, true, true) => b.add_pair_term(PairStage::Density, Continuity::<V, false, 2>(term())),
-            (true, false, _) => b.add_pair_term(PairStage::Density, Continuity::<V, true, 0>(term())),
-            (true, true, false) => b.add_pair_term(PairStage::Density, Continuity::<V, true, 1>(term())),
-            (true, true, true) => b.add_pair_term(PairStage::Density, Continuity::<V, true, 2>(term())),
+            (false, false, _) => {
+                b.add_pair_term(PairStage::Density, Continuity::<V, false, 0>(term()))
+            }
+            (false, true, false) => {
+                b.add_pair_term(PairStage::Density, Continuity::<V, false, 1>(term()))
+            }
+            (false, true, true) => {
+                b.add_pair_term(PairStage::Density, Continuity::<V, false, 2>(term()))
+            }
+            (true, false, _) => {
+                b.add_pair_term(PairStage::Density, Continuity::<V, true, 0>(term()))
+            }
+            (true, true, false) => {
+                b.add_pair_term(PairStage::Density, Continuity::<V, true, 1>(term()))
+            }
+            (true, true, true) => {
+                b.add_pair_term(PairStage::Density, Continuity::<V, true, 2>(term()))
+            }
         };
         Ok(())
     }
@@ -151,6 +163,10 @@ struct Continuity<V: Vector, const SEVERAL: bool, const DIFFUSION: u8>(Continuit
 impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
     for Continuity<V, SEVERAL, DIFFUSION>
 {
+    fn name(&self) -> String {
+        "continuity".into()
+    }
+
     fn prepare(&mut self, parts: &Particles<V>) {
         let t = &mut self.0;
         if SEVERAL || DIFFUSION > 0 {

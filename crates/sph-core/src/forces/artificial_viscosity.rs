@@ -36,7 +36,10 @@ impl Model for ArtificialViscosity {
         let h = b.config().h;
         let materials = &b.config().materials;
         let term = ViscosityTerm {
-            alpha_c: materials.iter().map(|m| self.alpha * m.sound_speed).collect(),
+            alpha_c: materials
+                .iter()
+                .map(|m| self.alpha * m.sound_speed)
+                .collect(),
             beta: self.beta,
             h,
         };
@@ -60,6 +63,10 @@ struct ViscosityTerm {
 struct Viscosity<const SEVERAL: bool>(ViscosityTerm);
 
 impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
+    fn name(&self) -> String {
+        "artificial_viscosity".into()
+    }
+
     #[inline(always)]
     fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
         if !p.is_fluid(a) {

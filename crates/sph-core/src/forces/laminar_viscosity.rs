@@ -8,8 +8,8 @@
 //! `nu (rho_a + rho_b)`; a wall particle takes the viscosity of the fluid particle it meets.
 
 use crate::builder::SimBuilder;
-use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::interaction::{Neighbour, PairStage, PairSum, PairTerm};
+use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::particles::Particles;
 use crate::schedule::SphSet;
 use crate::timestep::DtLimits;
@@ -85,6 +85,10 @@ struct LaminarTerm<const SEVERAL: bool> {
 }
 
 impl<V: Vector, const SEVERAL: bool> PairTerm<V> for LaminarTerm<SEVERAL> {
+    fn name(&self) -> String {
+        "laminar_viscosity".into()
+    }
+
     #[inline(always)]
     fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
         if !p.is_fluid(a) {

@@ -33,6 +33,10 @@ struct PressureTerm {
 }
 
 impl<V: Vector> PairTerm<V> for PressureTerm {
+    fn name(&self) -> String {
+        "pressure_gradient".into()
+    }
+
     fn prepare(&mut self, parts: &Particles<V>) {
         self.p_rho2.resize(parts.len(), 0.0);
         self.p_rho2

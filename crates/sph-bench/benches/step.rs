@@ -1,0 +1,106 @@
+//! The framework's dam-break step against the plain-Rust reference, stage by stage, at three
+//! sizes, and the naive all-pairs loop at 2,000 and 8,000 particles.
+//!
+//! `cargo bench -p sph-bench` (or `-- whole_step` for one group). Each figure is the time of
+//! one call; the fluid particle-steps per second of a step are `N / time`.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use glam::DVec2;
+use sph_bench::{dam_break, naive, reference_from};
+use sph_core::bevy_ecs::system::RunSystemOnce;
+use sph_core::integrate::leapfrog::{kick, kick_drift};
+use sph_core::interaction::pair_pass;
+use sph_core::kernel::WendlandC2;
+use sph_core::neighbours::NeighbourGrid;
+use sph_core::particles::Particles;
+use std::time::Duration;
+
+/// Spacings giving about 5,000, 20,000 and 80,000 fluid particles.
+const SIZES: [f64; 3] = [0.02, 0.01, 0.005];
+
+fn group<'a>(
+    c: &'a mut Criterion,
+    name: &str,
+) -> criterion::BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut g = c.benchmark_group(name);
+    g.sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(4));
+    g
+}
+
+fn whole_step(c: &mut Criterion) {
+    let mut g = group(c, "whole_step");
+    for dx in SIZES {
+        let mut sim = dam_break(dx, &[]);
+        let mut reference = reference_from(&mut sim);
+        let n = reference.state.n_fluid;
+        g.bench_function(BenchmarkId::new("framework", n), |b| {
+            b.iter(|| sim.step().expect("stable"))
+        });
+        g.bench_function(BenchmarkId::new("reference", n), |b| {
+            b.iter(|| reference.step())
+        });
+    }
+}
+
+fn stages(c: &mut Criterion) {
+    let mut g = group(c, "stages");
+    for dx in SIZES {
+        let mut sim = dam_break(dx, &[]);
+        let mut reference = reference_from(&mut sim);
+        sim.step().expect("stable");
+        let n = reference.state.n_fluid;
+        let world = sim.world_mut();
+        let pos = world.resource::<Particles<DVec2>>().pos.clone();
+        let mut grid = world.resource::<NeighbourGrid<DVec2>>().clone();
+        g.bench_function(BenchmarkId::new("neighbours/framework", n), |b| {
+            b.iter(|| grid.build(&pos))
+        });
+        g.bench_function(BenchmarkId::new("neighbours/reference", n), |b| {
+            b.iter(|| reference.build_grid())
+        });
+        // Continuity, pressure gradient and artificial viscosity: one fused pass.
+        g.bench_function(BenchmarkId::new("density_and_forces/framework", n), |b| {
+            b.iter(|| {
+                world
+                    .run_system_once(pair_pass::<DVec2, WendlandC2, 1>)
+                    .unwrap()
+            })
+        });
+        g.bench_function(BenchmarkId::new("density_and_forces/reference", n), |b| {
+            b.iter(|| reference.evaluate())
+        });
+        g.bench_function(BenchmarkId::new("integration/framework", n), |b| {
+            b.iter(|| {
+                world.run_system_once(kick_drift::<DVec2>).unwrap();
+                world.run_system_once(kick::<DVec2>).unwrap();
+            })
+        });
+        g.bench_function(BenchmarkId::new("integration/reference", n), |b| {
+            b.iter(|| {
+                reference.kick_drift(1e-9);
+                reference.kick(1e-9);
+            })
+        });
+    }
+}
+
+fn naive_all_pairs(c: &mut Criterion) {
+    let mut g = group(c, "naive_all_pairs");
+    // A 1 x 2 m column: N = 2 / dx^2.
+    for n in [2_000.0f64, 8_000.0] {
+        let mut sim = dam_break((2.0 / n).sqrt(), &[]);
+        let mut reference = reference_from(&mut sim);
+        let n = reference.state.n_fluid;
+        g.bench_function(BenchmarkId::new("naive", n), |b| {
+            b.iter(|| naive::evaluate(&mut reference))
+        });
+        g.bench_function(BenchmarkId::new("cell_grid", n), |b| {
+            b.iter(|| reference.evaluate())
+        });
+    }
+}
+
+criterion_group!(benches, whole_step, stages, naive_all_pairs);
+criterion_main!(benches);
