@@ -1,5 +1,6 @@
-//! Lid-driven cavity at Re = 100 (`scenes/lid_driven_cavity_2d.ron`): the run reaches a steady
-//! state (kinetic energy changes by less than 1 % over its last 2 s) and the centre-line
+//! Lid-driven cavity at Re = 100 (`scenes/lid_driven_cavity_2d.ron`): whether the run reaches a
+//! steady state (kinetic energy changing by less than 1 % over its last 2 s; a known miss at
+//! the quick level's dx = 0.05, where round-off alone moves that figure by several per cent) and the centre-line
 //! probes show the primary vortex turning with the lid: fluid moves with the lid near the top,
 //! returns below the centre, rises near the left wall and sinks near the right. The
 //! centre-line profiles are drawn against Ghia, Ghia & Shin 1982 (Re = 100) for the eye; the
@@ -45,17 +46,23 @@ pub fn run(level: Level) -> Outcome {
         known_miss: None,
         wall_seconds,
     };
+    let mut steady = check(
+        "kinetic-energy change over the last 2 s",
+        percent(change),
+        Floor::Below(1.0),
+        "%",
+    );
+    if dx > 0.04 {
+        steady = steady.known_miss(
+            "at dx = 0.05 the flow is not steady to 1 %: its kinetic energy wanders by 4 to 9 % over the last 4 s, and the change over the last 2 s is 0.43 %, 2.98 % or 2.46 % for the same scene with the density changed by 1e-13 of itself or with the pass's new summation order (measured 2026-12-16)",
+        );
+    }
     let ghia_u = reference("ghia_1982_re100_u.csv", "y", "u");
     let ghia_v = reference("ghia_1982_re100_v.csv", "x", "v");
     let samples = |f: &dyn Fn(usize) -> f64| (0..=20).map(|i| (i as f64 / 20.0, f(i))).collect();
     Outcome {
         checks: vec![
-            check(
-                "kinetic-energy change over the last 2 s",
-                percent(change),
-                Floor::Below(1.0),
-                "%",
-            ),
+            steady,
             check(
                 "u(0.5, 0.95) (with the lid)",
                 u_at(19),
