@@ -29,6 +29,13 @@ fn group<'a>(
     g
 }
 
+/// `b.iter(f)` with each call on a worker of the thread pool, as `sph run` steps: the
+/// parallel loops then start on the worker's own queue (from outside, each would pass
+/// through rayon's global queue).
+fn on_pool<R: Send>(b: &mut criterion::Bencher, mut f: impl FnMut() -> R + Send) {
+    b.iter(|| rayon::scope(|_| f()))
+}
+
 fn whole_step(c: &mut Criterion) {
     let mut g = group(c, "whole_step");
     for dx in SIZES {
@@ -36,10 +43,10 @@ fn whole_step(c: &mut Criterion) {
         let mut reference = reference_from(&mut sim);
         let n = reference.state.n_fluid;
         g.bench_function(BenchmarkId::new("framework", n), |b| {
-            b.iter(|| sim.step().expect("stable"))
+            on_pool(b, || sim.step().expect("stable"))
         });
         g.bench_function(BenchmarkId::new("reference", n), |b| {
-            b.iter(|| reference.step())
+            on_pool(b, || reference.step())
         });
     }
 }
@@ -55,30 +62,30 @@ fn stages(c: &mut Criterion) {
         let pos = world.resource::<Particles<DVec2>>().pos.clone();
         let mut grid = world.resource::<NeighbourGrid<DVec2>>().clone();
         g.bench_function(BenchmarkId::new("neighbours/framework", n), |b| {
-            b.iter(|| grid.build(&pos))
+            on_pool(b, || grid.build(&pos))
         });
         g.bench_function(BenchmarkId::new("neighbours/reference", n), |b| {
-            b.iter(|| reference.build_grid())
+            on_pool(b, || reference.build_grid())
         });
         // Continuity, pressure gradient and artificial viscosity: one fused pass.
         g.bench_function(BenchmarkId::new("density_and_forces/framework", n), |b| {
-            b.iter(|| {
+            on_pool(b, || {
                 world
                     .run_system_once(pair_pass::<DVec2, WendlandC2, 1>)
                     .unwrap()
             })
         });
         g.bench_function(BenchmarkId::new("density_and_forces/reference", n), |b| {
-            b.iter(|| reference.evaluate())
+            on_pool(b, || reference.evaluate())
         });
         g.bench_function(BenchmarkId::new("integration/framework", n), |b| {
-            b.iter(|| {
+            on_pool(b, || {
                 world.run_system_once(kick_drift::<DVec2>).unwrap();
                 world.run_system_once(kick::<DVec2>).unwrap();
             })
         });
         g.bench_function(BenchmarkId::new("integration/reference", n), |b| {
-            b.iter(|| {
+            on_pool(b, || {
                 reference.kick_drift(1e-9);
                 reference.kick(1e-9);
             })
@@ -94,10 +101,10 @@ fn naive_all_pairs(c: &mut Criterion) {
         let mut reference = reference_from(&mut sim);
         let n = reference.state.n_fluid;
         g.bench_function(BenchmarkId::new("naive", n), |b| {
-            b.iter(|| naive::evaluate(&mut reference))
+            on_pool(b, || naive::evaluate(&mut reference))
         });
         g.bench_function(BenchmarkId::new("cell_grid", n), |b| {
-            b.iter(|| reference.evaluate())
+            on_pool(b, || reference.evaluate())
         });
     }
 }

@@ -18,8 +18,8 @@
 //!   kicked like velocity; `dt = safety min(h / (c0 + |v|max), sqrt(h / |a|max))`.
 //!
 //! Arrays are contiguous and re-sorted by cell (fluid, then walls) at every step; the pair
-//! pass runs in parallel over particles, each summing over its neighbours found in the
-//! three cells of each neighbouring row.
+//! pass runs in parallel over particles, each summing over its neighbours found in the five
+//! cells (of width `h`) of each of the five neighbouring rows.
 
 use glam::DVec2;
 use rayon::prelude::*;
@@ -236,9 +236,10 @@ impl Reference {
         permute(&mut s.id, &mut s.scratch_u, order);
     }
 
-    /// Bins the particles into cells of the kernel support over their bounding box.
+    /// Bins the particles into cells of half the kernel support (`h`) over their bounding
+    /// box, as the framework does: the 5 x 5 cells around a particle hold its neighbours.
     pub fn build_grid(&mut self) {
-        let cell = 2.0 * self.params.h;
+        let cell = self.params.h;
         let s = &mut self.state;
         let (lo, hi) = s
             .pos
@@ -293,8 +294,8 @@ impl Reference {
             .for_each(|(a, out)| {
                 let c = cell_of[a] as usize;
                 let (cx, cy) = (c % dims[0], c / dims[0]);
-                let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(dims[0] - 1));
-                let rows = cy.saturating_sub(1)..=(cy + 1).min(dims[1] - 1);
+                let (x0, x1) = (cx.saturating_sub(2), (cx + 2).min(dims[0] - 1));
+                let rows = cy.saturating_sub(2)..=(cy + 2).min(dims[1] - 1);
                 let candidates = rows.flat_map(|row| {
                     let first = cell_start[x0 + dims[0] * row] as usize;
                     let last = cell_start[x1 + 1 + dims[0] * row] as usize;

@@ -284,13 +284,7 @@ impl<V: Vector> SimBuilder<V> {
             b.add_systems(SphSet::Constraints, wrap_periodic::<V>);
         }
         b.insert_resource(crate::diagnostics::Compressibility::default());
-        b.add_systems(
-            SphSet::Diagnostics,
-            (
-                check_divergence::<V>,
-                crate::diagnostics::track_compressibility::<V>,
-            ),
-        );
+        b.add_systems(SphSet::Diagnostics, check_divergence::<V>);
         b.add_systems(SphSet::Scatter, scatter::<V>);
         if b.config.gravity != V::ZERO {
             let g = b.config.gravity;

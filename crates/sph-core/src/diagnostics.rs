@@ -54,26 +54,6 @@ pub struct Compressibility {
 
 crate::checkpoint::persist_whole!(Compressibility);
 
-/// Updates [`Compressibility`] with the current state.
-pub fn track_compressibility<V: Vector>(
-    parts: Res<Particles<V>>,
-    materials: Res<Materials>,
-    mut stats: ResMut<Compressibility>,
-) {
-    let (deviation, mach) = (0..parts.n_fluid)
-        .into_par_iter()
-        .map(|i| {
-            let m = &materials.0[parts.material_of(i)];
-            (
-                (parts.rho[i] / m.rest_density - 1.0).abs(),
-                parts.vel[i].length() / m.sound_speed,
-            )
-        })
-        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-    stats.max_density_deviation = stats.max_density_deviation.max(deviation);
-    stats.max_mach = stats.max_mach.max(mach);
-}
-
 /// `None` while the run is healthy.
 #[derive(Resource, Clone, Debug, Default)]
 pub struct RunStatus {
@@ -86,30 +66,33 @@ pub fn healthy(status: Res<RunStatus>) -> bool {
     status.diverged.is_none()
 }
 
-/// Checks every particle; records the first failing one (lowest index, so the report does
-/// not depend on the thread count).
+/// Checks every particle and updates [`Compressibility`]; records the first failing
+/// particle (lowest index, so the report does not depend on the thread count). One parallel
+/// pass: each particle's test is a few comparisons (squared speeds against `c0^2`, densities
+/// against the accepted range times `rho0`), and the message is built only for a failure.
 pub fn check_divergence<V: Vector>(
     parts: Res<Particles<V>>,
     materials: Res<Materials>,
     clock: Res<SimClock>,
     mut status: ResMut<RunStatus>,
+    mut stats: ResMut<Compressibility>,
 ) {
     if status.diverged.is_some() {
         return;
     }
     let (lo, hi) = DENSITY_RATIO_RANGE;
+    // The tests of one particle, in the order they are reported.
     let check = |i: usize| -> Option<(&'static str, f64, String)> {
         let material = &materials.0[parts.material_of(i)];
         let (c0, rho0) = (material.sound_speed, material.rest_density);
-        let ratio = parts.rho[i] / rho0;
+        let ratio = parts.rho[i] * (1.0 / rho0);
         if i < parts.n_fluid {
-            let x = parts.pos[i];
-            if !x.is_finite() {
+            if !parts.pos[i].is_finite() {
                 return Some(("position", f64::NAN, "finite".into()));
             }
-            let speed = parts.vel[i].length();
-            if !speed.is_finite() || speed > c0 {
-                return Some(("speed |v|", speed, format!("|v| <= c0 = {c0}")));
+            let v2 = parts.vel[i].length_squared();
+            if !(v2 <= c0 * c0) {
+                return Some(("speed |v|", v2.sqrt(), format!("|v| <= c0 = {c0}")));
             }
         }
         if !(lo..=hi).contains(&ratio) {
@@ -121,9 +104,38 @@ pub fn check_divergence<V: Vector>(
         }
         None
     };
-    let found = (0..parts.len())
+    let nf = parts.n_fluid;
+    // Per particle: (|rho/rho0 - 1|, (|v|/c0)^2, whether it fails), fluid only for the first
+    // two; reduced to the largest deviations and the lowest failing index.
+    let (deviation, mach2, found) = (0..parts.len())
         .into_par_iter()
-        .find_first(|&i| check(i).is_some());
+        .with_min_len(4096)
+        .map(|i| {
+            let m = &materials.0[parts.material_of(i)];
+            let inv_rho0 = 1.0 / m.rest_density;
+            let ratio = parts.rho[i] * inv_rho0;
+            let bad_density = !(lo..=hi).contains(&ratio);
+            if i < nf {
+                let v2 = parts.vel[i].length_squared();
+                let c2 = m.sound_speed * m.sound_speed;
+                let bad = bad_density || !parts.pos[i].is_finite() || !(v2 <= c2);
+                ((ratio - 1.0).abs(), v2 / c2, bad.then_some(i))
+            } else {
+                (0.0, 0.0, bad_density.then_some(i))
+            }
+        })
+        .reduce(
+            || (0.0, 0.0, None),
+            |a, b| {
+                let first = match (a.2, b.2) {
+                    (Some(x), Some(y)) => Some(x.min(y)),
+                    (x, y) => x.or(y),
+                };
+                (a.0.max(b.0), a.1.max(b.1), first)
+            },
+        );
+    stats.max_density_deviation = stats.max_density_deviation.max(deviation);
+    stats.max_mach = stats.max_mach.max(mach2.sqrt());
     if let Some(i) = found {
         let (quantity, value, accepted) = check(i).expect("found above");
         status.diverged = Some(Divergence {

@@ -241,17 +241,24 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                 block.sums.push(sum);
             }
         });
+    // Block k holds the sums of particles k BLOCK.., as do the k-th chunks of the arrays
+    // (the acceleration array, fluid only, has fewer chunks; zip stops with it).
     let p = &mut *parts;
     let blocks = &terms.blocks;
-    let sum_of = |i: usize| &blocks[i / BLOCK].sums[i % BLOCK];
     p.acc
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(1024)
-        .for_each(|(i, acc)| *acc += sum_of(i).acc);
+        .par_chunks_mut(BLOCK)
+        .zip(blocks.par_iter())
+        .for_each(|(acc, block)| {
+            for (a, s) in acc.iter_mut().zip(&block.sums) {
+                *a += s.acc;
+            }
+        });
     p.drho
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(1024)
-        .for_each(|(i, d)| *d += sum_of(i).drho);
+        .par_chunks_mut(BLOCK)
+        .zip(blocks.par_iter())
+        .for_each(|(drho, block)| {
+            for (d, s) in drho.iter_mut().zip(&block.sums) {
+                *d += s.drho;
+            }
+        });
 }

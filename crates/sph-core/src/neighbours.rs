@@ -1,12 +1,13 @@
 //! Neighbour search on a uniform cell grid, rebuilt at every force evaluation.
 //!
-//! Cells have the size of the kernel support (or larger when the particle cloud is so spread
-//! out that the cell count would exceed a cap), so every neighbour of a particle lies in its
-//! own cell or an adjacent one. The grid covers the bounding box of the particles clipped to
-//! the nominal domain; particles outside are clamped into the border cells. Clamping is
-//! 1-Lipschitz in every coordinate, so two particles closer than the support stay in the same
-//! or adjacent cells: nothing is dropped, far-away particles only cost extra distance checks,
-//! and [`NeighbourGrid::outside`] counts them.
+//! Cells are half the kernel support wide (or wider when the particle cloud is so spread out
+//! that the cell count would exceed a cap), so every neighbour of a particle lies within
+//! `reach` cells of its own along each axis (2 for half-support cells: 5 x 5 cells in 2D,
+//! half the area of 3 x 3 support-sized cells, so half the candidates to test). The grid
+//! covers the bounding box of the particles clipped to the nominal domain; particles outside
+//! are clamped into the border cells. Clamping is 1-Lipschitz in every coordinate, so two
+//! particles closer than the support stay within reach: nothing is dropped, far-away
+//! particles only cost extra distance checks, and [`NeighbourGrid::outside`] counts them.
 //!
 //! Each particle visits its neighbours in a fixed order (cell by cell, then by index), so sums
 //! over neighbours are bit-identical for any number of threads.
@@ -27,6 +28,8 @@ pub struct NeighbourGrid<V: Vector> {
     origin: V,
     inv_cell: [f64; 3],
     dims: [usize; 3],
+    /// Cells on each side of a particle's own that can hold its neighbours.
+    reach: [usize; 3],
     periodicity: Periodicity,
     /// `cell_start[c]..cell_start[c + 1]` indexes `sorted` for the particles in cell `c`.
     cell_start: Vec<u32>,
@@ -50,6 +53,7 @@ impl<V: Vector> NeighbourGrid<V> {
             origin: V::ZERO,
             inv_cell: [1.0 / radius; 3],
             dims: [1; 3],
+            reach: [1; 3],
             periodicity: Periodicity::default(),
             cell_start: Vec::new(),
             sorted: Vec::new(),
@@ -111,7 +115,11 @@ impl<V: Vector> NeighbourGrid<V> {
         self.outside = 0;
         let per = self.periodicity;
         if let Some((dmin, dmax)) = self.domain {
-            self.outside = pos.iter().filter(|x| !self.in_domain(**x)).count();
+            self.outside = pos
+                .par_iter()
+                .with_min_len(4096)
+                .filter(|x| !self.in_domain(**x))
+                .count();
             lo = lo.max(dmin);
             hi = hi.min(dmax);
             // No particle inside the domain along an axis: one layer of cells there.
@@ -128,7 +136,10 @@ impl<V: Vector> NeighbourGrid<V> {
             }
         }
         let cap = (MAX_CELLS_PER_PARTICLE * n).max(MIN_CELL_CAP);
-        let mut cell = self.radius;
+        // Cells of half the radius: the 5 x 5 cells around a particle cover 50 % less
+        // area than 3 x 3 cells of the radius (58 % less volume in 3D), so fewer candidates
+        // are tested.
+        let mut cell = 0.5 * self.radius;
         // Cells along an axis: a whole number per period on a periodic axis.
         let cells = |a: usize, cell: f64| -> usize {
             if per.is_periodic(a) {
@@ -149,6 +160,7 @@ impl<V: Vector> NeighbourGrid<V> {
         }
         self.origin = lo;
         self.dims = [1; 3];
+        self.reach = [0; 3];
         for a in 0..V::DIM {
             self.dims[a] = cells(a, cell);
             self.inv_cell[a] = if per.is_periodic(a) {
@@ -156,15 +168,26 @@ impl<V: Vector> NeighbourGrid<V> {
             } else {
                 1.0 / cell
             };
+            // The fewest cells of this width that span the radius (the factor absorbs the
+            // rounding of radius / width where it is a whole number).
+            self.reach[a] = ((self.radius * self.inv_cell[a]) * (1.0 - 1e-12))
+                .ceil()
+                .max(1.0) as usize;
         }
         let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
         self.cell_start.clear();
         self.cell_start.resize(n_cells + 1, 0);
         self.cell_of.resize(n, 0);
-        for (i, x) in pos.iter().enumerate() {
-            let c = self.cell_index(self.cell_coords(*x));
-            self.cell_of[i] = c as u32;
-            self.cell_start[c + 1] += 1;
+        let mut cell_of = std::mem::take(&mut self.cell_of);
+        let this = &*self;
+        cell_of
+            .par_iter_mut()
+            .zip(pos.par_iter())
+            .with_min_len(4096)
+            .for_each(|(c, x)| *c = this.cell_index(this.cell_coords(*x)) as u32);
+        self.cell_of = cell_of;
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
         }
         for c in 0..n_cells {
             self.cell_start[c + 1] += self.cell_start[c];
@@ -209,14 +232,7 @@ impl<V: Vector> NeighbourGrid<V> {
         if self.periodicity.any() {
             return self.for_each_near_periodic(pos, a, x_a, c, f);
         }
-        let x0 = c[0].saturating_sub(1);
-        let x1 = (c[0] + 1).min(self.dims[0] - 1);
-        let (y0, y1) = (c[1].saturating_sub(1), (c[1] + 1).min(self.dims[1] - 1));
-        let (z0, z1) = if V::DIM == 3 {
-            (c[2].saturating_sub(1), (c[2] + 1).min(self.dims[2] - 1))
-        } else {
-            (0, 0)
-        };
+        let [(x0, x1), (y0, y1), (z0, z1)] = self.stencil(c);
         for cz in z0..=z1 {
             for cy in y0..=y1 {
                 let first = self.cell_index([x0, cy, cz]);
@@ -247,14 +263,7 @@ impl<V: Vector> NeighbourGrid<V> {
             return false;
         }
         let c = self.cell_coords(x);
-        let x0 = c[0].saturating_sub(1);
-        let x1 = (c[0] + 1).min(self.dims[0] - 1);
-        let (y0, y1) = (c[1].saturating_sub(1), (c[1] + 1).min(self.dims[1] - 1));
-        let (z0, z1) = if V::DIM == 3 {
-            (c[2].saturating_sub(1), (c[2] + 1).min(self.dims[2] - 1))
-        } else {
-            (0, 0)
-        };
+        let [(x0, x1), (y0, y1), (z0, z1)] = self.stencil(c);
         for cz in z0..=z1 {
             for cy in y0..=y1 {
                 let first = self.cell_index([x0, cy, cz]);
@@ -266,13 +275,25 @@ impl<V: Vector> NeighbourGrid<V> {
         true
     }
 
+    /// The first and last cell along each axis (not periodic) that can hold neighbours of a
+    /// point in cell `c`.
+    #[inline(always)]
+    fn stencil(&self, c: [usize; 3]) -> [(usize, usize); 3] {
+        let mut out = [(0, 0); 3];
+        for (a, o) in out.iter_mut().enumerate().take(V::DIM) {
+            let r = self.reach[a];
+            *o = (c[a].saturating_sub(r), (c[a] + r).min(self.dims[a] - 1));
+        }
+        out
+    }
+
     /// The interaction radius.
     pub fn radius(&self) -> f64 {
         self.radius
     }
 
     /// [`Self::for_each_near`] with wrapped cells and nearest images: each axis visits its
-    /// distinct neighbouring cells (one or two when a period holds fewer than three cells).
+    /// distinct neighbouring cells (fewer when a period holds few cells).
     fn for_each_near_periodic(
         &self,
         pos: &[V],
@@ -282,15 +303,18 @@ impl<V: Vector> NeighbourGrid<V> {
         mut f: impl FnMut(usize, V, f64),
     ) {
         let r2max = self.radius * self.radius;
-        let axis_cells = |axis: usize| -> ([usize; 3], usize) {
+        // At most 2 reach + 1 = 5 cells per axis (cells are at least half the radius).
+        let axis_cells = |axis: usize| -> ([usize; 5], usize) {
             let n = self.dims[axis];
             if axis >= V::DIM {
-                return ([0; 3], 1);
+                return ([0; 5], 1);
             }
+            let r = self.reach[axis];
+            let mut out = [0; 5];
             if self.periodicity.is_periodic(axis) {
-                let mut out = [c[axis]; 3];
-                let mut k = 1;
-                for cand in [(c[axis] + n - 1) % n, (c[axis] + 1) % n] {
+                let mut k = 0;
+                for d in 0..=2 * r {
+                    let cand = (c[axis] + n * (r + 1) + d - r) % n;
                     if !out[..k].contains(&cand) {
                         out[k] = cand;
                         k += 1;
@@ -299,9 +323,8 @@ impl<V: Vector> NeighbourGrid<V> {
                 out[..k].sort_unstable();
                 (out, k)
             } else {
-                let lo = c[axis].saturating_sub(1);
-                let hi = (c[axis] + 1).min(n - 1);
-                let mut out = [0; 3];
+                let lo = c[axis].saturating_sub(r);
+                let hi = (c[axis] + r).min(n - 1);
                 for (k, v) in (lo..=hi).enumerate() {
                     out[k] = v;
                 }
@@ -554,8 +577,10 @@ pub fn bounding_box<V: Vector>(pos: &[V]) -> (V, V) {
     if pos.is_empty() {
         return (V::ZERO, V::ZERO);
     }
-    pos.iter()
-        .fold((pos[0], pos[0]), |(lo, hi), x| (lo.min(*x), hi.max(*x)))
+    pos.par_iter()
+        .with_min_len(4096)
+        .fold(|| (pos[0], pos[0]), |(lo, hi), x| (lo.min(*x), hi.max(*x)))
+        .reduce(|| (pos[0], pos[0]), |a, b| (a.0.min(b.0), a.1.max(b.1)))
 }
 
 #[cfg(test)]

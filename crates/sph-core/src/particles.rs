@@ -134,49 +134,76 @@ pub type GatherQuery<'w, 's, V> = Query<
 /// since the last step, slots are reassigned in query order first.
 pub fn gather<V: Vector>(mut parts: ResMut<Particles<V>>, mut q: GatherQuery<V>) {
     let p = &mut *parts;
-    let (mut n, mut n_fluid) = (0usize, 0usize);
+    // One pass in steady state: copy while checking that every particle still has its slot.
+    let (len, nf) = (p.len(), p.n_fluid);
+    let (mut n, mut n_fluid, mut consistent) = (0usize, 0usize, true);
     for item in q.iter() {
         n += 1;
-        n_fluid += item.11 as usize;
-    }
-    let consistent = n == p.len()
-        && n_fluid == p.n_fluid
-        && q.iter().all(|(e, slot, .., fluid)| {
-            let s = slot.0 as usize;
-            s < n && p.entity[s] == e && (s < n_fluid) == fluid
-        });
-    if !consistent {
-        p.resize(n, n_fluid);
-        // Fluid first, then walls, each in the order of their previous slots (new particles
-        // last, by id): an order of the components alone, not of the ECS storage, so a
-        // simulation restored from a checkpoint lays its arrays out as the saved one did.
-        let mut order: Vec<(bool, u32, u32, Entity)> = q
-            .iter()
-            .map(|(e, slot, id, .., fluid)| (!fluid, slot.0, id.0, e))
-            .collect();
-        order.sort_unstable();
-        for (s, &(.., e)) in order.iter().enumerate() {
-            p.entity[s] = e;
-            q.get_mut(e).expect("the entity was just queried").1.0 = s as u32;
+        n_fluid += usize::from(item.11);
+        let s = item.1.0 as usize;
+        consistent &= s < len && p.entity[s] == item.0 && (s < nf) == item.11;
+        if consistent {
+            copy_in(p, s, item);
         }
     }
-    for (_, slot, id, x, v, m, rho, pressure, a, drho, material, _) in q.iter() {
-        let s = slot.0 as usize;
-        p.id[s] = id.0;
-        p.pos[s] = x.0;
-        p.vel[s] = v.0;
-        p.mass[s] = m.0;
-        p.rho[s] = rho.0;
-        p.p[s] = pressure.0;
-        if let Some(a) = a {
-            p.acc[s] = a.0;
-        }
-        if let (Some(d), true) = (drho, p.density_rate) {
-            p.drho[s] = d.0;
-        }
-        if p.several_materials {
-            p.material[s] = material.map_or(0, |m| m.0);
-        }
+    if consistent && n == len && n_fluid == nf {
+        return;
+    }
+    p.resize(n, n_fluid);
+    // Fluid first, then walls, each in the order of their previous slots (new particles
+    // last, by id): an order of the components alone, not of the ECS storage, so a
+    // simulation restored from a checkpoint lays its arrays out as the saved one did.
+    let mut order: Vec<(bool, u32, u32, Entity)> = q
+        .iter()
+        .map(|(e, slot, id, .., fluid)| (!fluid, slot.0, id.0, e))
+        .collect();
+    order.sort_unstable();
+    for (s, &(.., e)) in order.iter().enumerate() {
+        p.entity[s] = e;
+        q.get_mut(e).expect("the entity was just queried").1.0 = s as u32;
+    }
+    for item in q.iter() {
+        copy_in(p, item.1.0 as usize, item);
+    }
+}
+
+/// What one particle of a [`GatherQuery`] reads.
+type GatherItem<'a, V> = (
+    Entity,
+    &'a Slot,
+    &'a ParticleId,
+    &'a Position<V>,
+    &'a Velocity<V>,
+    &'a Mass,
+    &'a Density,
+    &'a Pressure,
+    Option<&'a Acceleration<V>>,
+    Option<&'a DensityRate>,
+    Option<&'a MaterialId>,
+    bool,
+);
+
+/// Copies one particle's components into slot `s`.
+#[inline(always)]
+fn copy_in<V: Vector>(
+    p: &mut Particles<V>,
+    s: usize,
+    (_, _, id, x, v, m, rho, pressure, a, drho, material, _): GatherItem<'_, V>,
+) {
+    p.id[s] = id.0;
+    p.pos[s] = x.0;
+    p.vel[s] = v.0;
+    p.mass[s] = m.0;
+    p.rho[s] = rho.0;
+    p.p[s] = pressure.0;
+    if let Some(a) = a {
+        p.acc[s] = a.0;
+    }
+    if let (Some(d), true) = (drho, p.density_rate) {
+        p.drho[s] = d.0;
+    }
+    if p.several_materials {
+        p.material[s] = material.map_or(0, |m| m.0);
     }
 }
 
