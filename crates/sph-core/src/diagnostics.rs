@@ -91,7 +91,7 @@ pub fn check_divergence<V: Vector>(
                 return Some(("position", f64::NAN, "finite".into()));
             }
             let v2 = parts.vel[i].length_squared();
-            if !(v2 <= c0 * c0) {
+            if !v2.is_finite() || v2 > c0 * c0 {
                 return Some(("speed |v|", v2.sqrt(), format!("|v| <= c0 = {c0}")));
             }
         }
@@ -118,7 +118,7 @@ pub fn check_divergence<V: Vector>(
             if i < nf {
                 let v2 = parts.vel[i].length_squared();
                 let c2 = m.sound_speed * m.sound_speed;
-                let bad = bad_density || !parts.pos[i].is_finite() || !(v2 <= c2);
+                let bad = bad_density || !parts.pos[i].is_finite() || !v2.is_finite() || v2 > c2;
                 ((ratio - 1.0).abs(), v2 / c2, bad.then_some(i))
             } else {
                 (0.0, 0.0, bad_density.then_some(i))
