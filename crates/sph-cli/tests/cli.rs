@@ -230,6 +230,31 @@ fn a_run_writes_frames_probes_and_a_summary() {
     assert!((summary["simulated_time"].as_f64().unwrap() - 0.02).abs() < 1e-12);
     assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
     assert!(summary["dt"]["min"].as_f64().unwrap() <= summary["dt"]["max"].as_f64().unwrap());
+    // The time split per stage: every stage named, the pair pass's forces the largest part,
+    // and the stages (with the time outside them) adding up to the loop's time.
+    let stages = summary["stage_seconds"].as_object().unwrap();
+    let names: Vec<&str> = stages.keys().map(|k| k.as_str()).collect();
+    for stage in [
+        "neighbours",
+        "density",
+        "boundaries",
+        "forces",
+        "integration",
+        "output",
+        "sync",
+    ] {
+        assert!(names.contains(&stage), "{stage} in {names:?}");
+    }
+    let total: f64 = stages.values().map(|v| v.as_f64().unwrap()).sum();
+    let sets: f64 = summary["set_seconds"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_f64().unwrap())
+        .sum();
+    let loop_seconds = summary["loop_seconds"].as_f64().unwrap();
+    assert!((total - sets).abs() < 1e-9 && total <= loop_seconds && total > 0.5 * loop_seconds);
+    assert!(stages["forces"].as_f64().unwrap() > stages["integration"].as_f64().unwrap());
     assert_eq!(
         summary["resolved_scene"]["resolution"]["dx"], 0.025,
         "overrides are recorded"
