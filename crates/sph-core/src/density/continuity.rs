@@ -186,31 +186,35 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
         let (va, rho_a) = (vel[a], rho[a]);
         let m_a = if SEVERAL { p.material[a] } else { 0 };
         let k = t.per_material[usize::from(m_a)];
-        let mut d = 0.0;
-        for n in nbrs {
+        // The rate of the continuity equation: `m_b F_ab v_ab . r_ab` (`V_b ...` with
+        // several materials, scaled by `rho_a` after the sum).
+        let rate = |n: &Neighbour<V>| {
             let b = n.b;
-            d += if SEVERAL {
-                vol[b] * n.f * (va - vel[b]).dot(n.r)
-            } else {
-                mass[b] * n.f * (va - vel[b]).dot(n.r)
-            };
-        }
-        let d = if SEVERAL { rho_a * d } else { d };
-        let mut diff = 0.0;
+            let w = if SEVERAL { vol[b] } else { mass[b] };
+            w * n.f * (va - vel[b]).dot(n.r)
+        };
+        let (mut d, mut diff) = (0.0, 0.0);
         if DIFFUSION > 0 && a < nf {
+            // One sweep for both sums; the diffusion term is masked (not branched) to the
+            // fluid neighbours of `a`'s material.
             for n in nbrs {
                 let b = n.b;
-                if b >= nf || (SEVERAL && p.material[b] != m_a) {
-                    continue;
-                }
+                d += rate(n);
+                let same = b < nf && (!SEVERAL || p.material[b] == m_a);
                 let mut psi = rho_a - rho[b];
                 if DIFFUSION == 2 {
                     psi -= k.rho0 * (pow_1p(k.hydro * t.g.dot(n.r), k.inv_gamma) - 1.0);
                 }
                 // r dW/dr = F r^2.
-                diff += 2.0 * psi * n.f * n.r2 * n.inv_r2 * vol[b];
+                let term = 2.0 * psi * n.f * n.r2 * n.inv_r2 * vol[b];
+                diff += if same { term } else { 0.0 };
+            }
+        } else {
+            for n in nbrs {
+                d += rate(n);
             }
         }
+        let d = if SEVERAL { rho_a * d } else { d };
         sum.drho += d + t.delta * t.h * k.c0 * diff;
     }
 }
