@@ -23,6 +23,7 @@
 
 use glam::DVec2;
 use rayon::prelude::*;
+use sph_core::density::continuity::pow_1p;
 use sph_core::kernel::{Kernel, WendlandC2};
 
 /// The constants of the step.
@@ -109,16 +110,6 @@ pub struct Reference {
     /// State.
     pub state: State,
     kernel: Kernel<WendlandC2>,
-}
-
-/// `(1 + x)^e` by its third-order Taylor series for `|x| < 1e-3`, `powf` otherwise.
-#[inline(always)]
-fn pow_1p(x: f64, e: f64) -> f64 {
-    if x.abs() < 1e-3 {
-        1.0 + e * x * (1.0 + 0.5 * (e - 1.0) * x * (1.0 + (e - 2.0) / 3.0 * x))
-    } else {
-        (1.0 + x).powf(e)
-    }
 }
 
 impl Reference {

@@ -161,42 +161,32 @@ impl<V: Vector> Block<V> {
         let xa = pos[a];
         let mut count = 0;
         let nbrs = &mut self.nbrs;
+        let mut put = |b: usize, r: V, r2: f64| {
+            let n = Neighbour {
+                b,
+                r,
+                r2,
+                ..Neighbour::default()
+            };
+            if count < nbrs.len() {
+                nbrs[count] = n;
+            } else {
+                nbrs.push(n);
+            }
+            count += 1;
+        };
         let flat = grid.candidate_runs(xa, |run| {
             for &b in run {
                 let b = b as usize;
                 let r = xa - pos[b];
                 let r2 = r.length_squared();
                 if r2 < r2max && b != a {
-                    let n = Neighbour {
-                        b,
-                        r,
-                        r2,
-                        ..Neighbour::default()
-                    };
-                    if count < nbrs.len() {
-                        nbrs[count] = n;
-                    } else {
-                        nbrs.push(n);
-                    }
-                    count += 1;
+                    put(b, r, r2);
                 }
             }
         });
         if !flat {
-            grid.for_each_neighbour(pos, a, |b, r, r2| {
-                let n = Neighbour {
-                    b,
-                    r,
-                    r2,
-                    ..Neighbour::default()
-                };
-                if count < nbrs.len() {
-                    nbrs[count] = n;
-                } else {
-                    nbrs.push(n);
-                }
-                count += 1;
-            });
+            grid.for_each_neighbour(pos, a, &mut put);
         }
         count
     }

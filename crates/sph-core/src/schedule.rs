@@ -32,7 +32,9 @@ pub enum SphSet {
     PreStep,
     /// The cell grid is rebuilt and the rate accumulators are zeroed.
     Neighbours,
-    /// Density (summation) or its rate (continuity).
+    /// Density (summation), or the density pair pass (continuity) when a wall model sits in
+    /// [`Boundaries`](SphSet::Boundaries); otherwise the continuity term runs in the force
+    /// pass (see [`PairTerms`](crate::interaction::PairTerms)).
     Density,
     /// Pressure from density.
     EquationOfState,

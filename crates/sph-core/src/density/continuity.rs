@@ -222,7 +222,7 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
 /// `(1 + x)^e`: a third-order Taylor series for `|x| < 1e-3` (relative error below 1e-12,
 /// and the hydrostatic `x = rho0 g . r_ab / B` is of order 1e-4), `powf` otherwise.
 #[inline(always)]
-fn pow_1p(x: f64, e: f64) -> f64 {
+pub fn pow_1p(x: f64, e: f64) -> f64 {
     if x.abs() < 1e-3 {
         1.0 + e * x * (1.0 + 0.5 * (e - 1.0) * x * (1.0 + (e - 2.0) / 3.0 * x))
     } else {
