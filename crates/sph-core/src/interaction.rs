@@ -13,9 +13,22 @@
 //!
 //! Terms read the state at the start of the evaluation and add to `a`'s acceleration and
 //! density rate; the pass adds the sums to [`Particles::acc`] and [`Particles::drho`] after
-//! the sweep, so terms see no partial results. Each particle visits its neighbours in the
-//! grid's fixed order, so the sums are bit-identical for any number of threads. Buffers keep
-//! their capacity from step to step: the pass allocates nothing in steady state.
+//! the sweep, so terms see no partial results. Buffers keep their capacity from step to
+//! step: the pass allocates nothing in steady state.
+//!
+//! **Each pair once.** The terms of Newton's third law kind (the built-in ones) are
+//! antisymmetric or symmetric in `a` and `b`: what `b` gives `a` and what `a` gives `b`
+//! share `r_ab`, `F_ab` and most of the arithmetic. When every term of a pass says so
+//! ([`PairTerm::symmetric`]) and no axis is periodic, the pass visits each pair once, from
+//! the particle that comes first in the grid's cell order, and each term adds to both
+//! ([`PairTerm::add_pairs`]): half the distance tests, kernel gradients and term arithmetic.
+//! The sweep runs over stripes of cell layers ([`NeighbourGrid::stripes`]); a stripe's pairs
+//! reach only into the next stripe, so the even stripes run in parallel, then the odd ones,
+//! and no two threads add to one particle at once. Otherwise each particle sums all its
+//! neighbours itself ([`PairTerm::add`]).
+//!
+//! Either way every sum is taken in an order fixed by the grid, so results are bit-identical
+//! for any number of threads.
 
 use crate::kernel::{Kernel, KernelShape};
 use crate::neighbours::NeighbourGrid;
@@ -62,6 +75,14 @@ pub struct PairSum<V: Vector> {
     pub drho: f64,
 }
 
+impl<V: Vector> std::ops::AddAssign for PairSum<V> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        self.acc += o.acc;
+        self.drho += o.drho;
+    }
+}
+
 /// A sum over neighbours, evaluated in the [pair pass](self).
 ///
 /// ```
@@ -93,6 +114,28 @@ pub trait PairTerm<V: Vector>: Send + Sync + 'static {
     /// Adds the contribution of the neighbours `nbrs` (all of them, in the grid's order) to
     /// particle `a` (fluid or wall) into `sum`.
     fn add(&self, parts: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>);
+
+    /// Whether the term implements [`Self::add_pairs`], so that a pass of such terms can
+    /// visit each pair once (default: no).
+    fn symmetric(&self) -> bool {
+        false
+    }
+
+    /// Adds each pair `(a, b)`, `b = nbrs[i].b`, to both particles: `a`'s share into `sum`
+    /// and `b`'s into `reaction[i]`. `nbrs` holds only the neighbours that come after `a` in
+    /// the grid's order, so every pair comes once; `r` is `x_a - x_b` (so `r_ba = -r`) and
+    /// `f`, `r2`, `inv_r2` are the same for both. The result must equal what [`Self::add`]
+    /// gives to round-off. Called only when [`Self::symmetric`] is true.
+    fn add_pairs(
+        &self,
+        _parts: &Particles<V>,
+        _a: usize,
+        _nbrs: &[Neighbour<V>],
+        _sum: &mut PairSum<V>,
+        _reaction: &mut [PairSum<V>],
+    ) {
+        unreachable!("add_pairs called on a term whose symmetric() is false")
+    }
 }
 
 /// The set whose pass evaluates a term.
@@ -116,7 +159,12 @@ pub enum PairStage {
 #[derive(Resource, Default)]
 pub struct PairTerms<V: Vector> {
     passes: [Vec<Box<dyn PairTerm<V>>>; 2],
+    /// Work buffers: one per block of particles, or one per stripe; never shrinks.
     blocks: Vec<Block<V>>,
+    /// The sums of every particle.
+    sums: Vec<PairSum<V>>,
+    /// Whether the last sweep of each pass visited each pair once.
+    once: [bool; 2],
 }
 
 impl<V: Vector> PairTerms<V> {
@@ -135,6 +183,12 @@ impl<V: Vector> PairTerms<V> {
         self.passes[pass].iter().map(|t| t.name()).collect()
     }
 
+    /// Whether the last sweep of pass `pass` (0: density, 1: forces) visited each pair once
+    /// (see [the pair pass](self)).
+    pub fn each_pair_once(&self, pass: usize) -> bool {
+        self.once[pass]
+    }
+
     /// Moves the density terms to the front of the force pass.
     pub(crate) fn merge(&mut self) {
         let density = std::mem::take(&mut self.passes[0]);
@@ -145,50 +199,122 @@ impl<V: Vector> PairTerms<V> {
 /// Particles per block of the sweep (a unit of parallel work).
 const BLOCK: usize = 256;
 
+/// Fewest stripes for a sweep of each pair once; below, a grid too flat along its last axis
+/// would leave threads idle, and each particle sums its own neighbours instead.
+const MIN_STRIPES: usize = 4;
+
 #[derive(Default)]
 struct Block<V: Vector> {
     /// The neighbours of the particle being summed, at the front; never shrinks.
     nbrs: Vec<Neighbour<V>>,
-    sums: Vec<PairSum<V>>,
+    /// What the neighbours receive in a sweep of each pair once.
+    reaction: Vec<PairSum<V>>,
 }
 
 impl<V: Vector> Block<V> {
-    /// Puts the neighbours of `a` (index, `r_ab`, `r_ab^2`) at the front of `nbrs` and
-    /// returns their number. Candidates are written unconditionally and kept by advancing
-    /// the count, without a branch on the distance test.
+    /// Stores neighbour `n` at place `count` of `nbrs` and counts it.
     #[inline(always)]
-    fn collect(&mut self, grid: &NeighbourGrid<V>, pos: &[V], a: usize, r2max: f64) -> usize {
+    fn put(nbrs: &mut Vec<Neighbour<V>>, count: &mut usize, n: Neighbour<V>) {
+        if *count < nbrs.len() {
+            nbrs[*count] = n;
+        } else {
+            nbrs.push(n);
+        }
+        *count += 1;
+    }
+
+    /// Adds the candidates of `run` within the radius of `a` to `nbrs`.
+    #[inline(always)]
+    fn scan(&mut self, count: &mut usize, pos: &[V], a: usize, run: &[u32], r2max: f64) {
         let xa = pos[a];
-        let mut count = 0;
-        let nbrs = &mut self.nbrs;
-        let mut put = |b: usize, r: V, r2: f64| {
-            let n = Neighbour {
+        for &b in run {
+            let b = b as usize;
+            let r = xa - pos[b];
+            let r2 = r.length_squared();
+            if r2 < r2max && b != a {
+                let n = Neighbour {
+                    b,
+                    r,
+                    r2,
+                    ..Neighbour::default()
+                };
+                Self::put(&mut self.nbrs, count, n);
+            }
+        }
+    }
+
+    /// [`Self::scan`] into a buffer with room for every candidate of `run` after `count`:
+    /// each candidate is written, and kept by advancing the count (no branch).
+    #[inline(always)]
+    fn scan_into(&mut self, count: &mut usize, pos: &[V], a: usize, run: &[u32], r2max: f64) {
+        let xa = pos[a];
+        let nbrs = &mut self.nbrs[*count..*count + run.len()];
+        let mut k = 0;
+        for &b in run {
+            let b = b as usize;
+            let r = xa - pos[b];
+            let r2 = r.length_squared();
+            nbrs[k] = Neighbour {
                 b,
                 r,
                 r2,
                 ..Neighbour::default()
             };
-            if count < nbrs.len() {
-                nbrs[count] = n;
-            } else {
-                nbrs.push(n);
-            }
-            count += 1;
-        };
-        let flat = grid.candidate_runs(xa, |run| {
-            for &b in run {
-                let b = b as usize;
-                let r = xa - pos[b];
-                let r2 = r.length_squared();
-                if r2 < r2max && b != a {
-                    put(b, r, r2);
-                }
-            }
-        });
+            k += usize::from(r2 < r2max);
+        }
+        *count += k;
+    }
+
+    /// Puts all the neighbours of `a` (index, `r_ab`, `r_ab^2`) at the front of `nbrs` and
+    /// returns their number.
+    #[inline(always)]
+    fn collect(&mut self, grid: &NeighbourGrid<V>, pos: &[V], a: usize, r2max: f64) -> usize {
+        let mut count = 0;
+        let flat = grid.candidate_runs(pos[a], |run| self.scan(&mut count, pos, a, run, r2max));
         if !flat {
-            grid.for_each_neighbour(pos, a, &mut put);
+            let nbrs = &mut self.nbrs;
+            grid.for_each_neighbour(pos, a, |b, r, r2| {
+                let n = Neighbour {
+                    b,
+                    r,
+                    r2,
+                    ..Neighbour::default()
+                };
+                Self::put(nbrs, &mut count, n);
+            });
         }
         count
+    }
+}
+
+/// Fills in `F_ab` and `1 / (r_ab^2 + eta^2)` of every neighbour.
+#[inline(always)]
+fn finish<V: Vector, K: KernelShape>(nbrs: &mut [Neighbour<V>], kernel: &Kernel<K>, eta2: f64) {
+    for n in nbrs {
+        n.f = kernel.grad_factor(n.r2.sqrt());
+        n.inv_r2 = 1.0 / (n.r2 + eta2);
+    }
+}
+
+/// The sums of all particles, shared by the stripes of one colour of a sweep of each pair
+/// once.
+struct SharedSums<V: Vector>(*mut PairSum<V>, usize);
+
+// SAFETY: the pointer is only written through `SharedSums::add`, whose callers guarantee
+// that no two threads add to the same particle at once (see `pair_pass`).
+unsafe impl<V: Vector> Sync for SharedSums<V> {}
+unsafe impl<V: Vector> Send for SharedSums<V> {}
+
+impl<V: Vector> SharedSums<V> {
+    /// Adds `s` to the sum of particle `i`.
+    ///
+    /// # Safety
+    /// No other thread may read or write the sum of `i` during the call.
+    #[inline(always)]
+    unsafe fn add(&self, i: usize, s: PairSum<V>) {
+        assert!(i < self.1);
+        // SAFETY: in bounds (checked), and exclusive by the caller's guarantee.
+        unsafe { *self.0.add(i) += s };
     }
 }
 
@@ -205,50 +331,91 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
         t.prepare(&parts);
     }
     let n = parts.len();
-    terms.blocks.resize_with(n.div_ceil(BLOCK), Block::default);
     let p = &*parts;
     let list = &terms.passes[PASS];
     let r2max = grid.radius() * grid.radius();
     let eta2 = 0.01 * kernel.h() * kernel.h();
-    terms
-        .blocks
-        .par_iter_mut()
-        .enumerate()
-        .for_each(|(k, block)| {
-            let range = k * BLOCK..((k + 1) * BLOCK).min(n);
-            block.sums.clear();
-            for a in range {
-                let count = block.collect(&grid, &p.pos, a, r2max);
-                let nbrs = &mut block.nbrs[..count];
-                for n in nbrs.iter_mut() {
-                    n.f = kernel.grad_factor(n.r2.sqrt());
-                    n.inv_r2 = 1.0 / (n.r2 + eta2);
+    terms.sums.clear();
+    terms.sums.resize(n, PairSum::default());
+    let stripes = grid
+        .stripes()
+        .filter(|&s| s >= MIN_STRIPES && list.iter().all(|t| t.symmetric()));
+    terms.once[PASS] = stripes.is_some();
+    if let Some(stripes) = stripes {
+        if terms.blocks.len() < stripes {
+            terms.blocks.resize_with(stripes, Block::default);
+        }
+        let sums = SharedSums(terms.sums.as_mut_ptr(), n);
+        let room = grid.max_candidates().next_power_of_two();
+        // Stripe s adds only to its own particles and the next stripe's, so stripes of one
+        // colour never add to the same particle.
+        for colour in 0..2 {
+            terms.blocks[..stripes]
+                .par_iter_mut()
+                .enumerate()
+                .filter(|(s, _)| s % 2 == colour)
+                .for_each(|(s, block)| {
+                    // Room for every candidate, grown in powers of two as the densest
+                    // cell fills up (rarely, after the first steps).
+                    if block.nbrs.len() < room {
+                        block.nbrs.resize(room, Neighbour::default());
+                        block.reaction.reserve(room);
+                    }
+                    grid.for_each_forward(s, |a, runs| {
+                        let mut count = 0;
+                        runs.for_each(|run| block.scan_into(&mut count, &p.pos, a, run, r2max));
+                        let nbrs = &mut block.nbrs[..count];
+                        finish(nbrs, &kernel, eta2);
+                        block.reaction.clear();
+                        block.reaction.resize(count, PairSum::default());
+                        let mut sum = PairSum::default();
+                        for t in list {
+                            t.add_pairs(p, a, nbrs, &mut sum, &mut block.reaction);
+                        }
+                        // SAFETY: `a` lies in stripe s and every neighbour in s or s + 1;
+                        // the other stripes of this colour are two or more apart.
+                        unsafe {
+                            sums.add(a, sum);
+                            for (nb, r) in nbrs.iter().zip(&block.reaction) {
+                                sums.add(nb.b, *r);
+                            }
+                        }
+                    });
+                });
+        }
+    } else {
+        let blocks = n.div_ceil(BLOCK);
+        if terms.blocks.len() < blocks {
+            terms.blocks.resize_with(blocks, Block::default);
+        }
+        terms
+            .sums
+            .par_chunks_mut(BLOCK)
+            .zip(terms.blocks[..blocks].par_iter_mut())
+            .enumerate()
+            .for_each(|(k, (sums, block))| {
+                for (a, sum) in (k * BLOCK..).zip(sums) {
+                    let count = block.collect(&grid, &p.pos, a, r2max);
+                    let nbrs = &mut block.nbrs[..count];
+                    finish(nbrs, &kernel, eta2);
+                    for t in list {
+                        t.add(p, a, nbrs, sum);
+                    }
                 }
-                let mut sum = PairSum::default();
-                for t in list {
-                    t.add(p, a, nbrs, &mut sum);
-                }
-                block.sums.push(sum);
-            }
-        });
-    // Block k holds the sums of particles k BLOCK.., as do the k-th chunks of the arrays
-    // (the acceleration array, fluid only, has fewer chunks; zip stops with it).
+            });
+    }
+    // The sums of fluid and wall particles; the acceleration array holds the fluid only
+    // (zip stops with it).
     let p = &mut *parts;
-    let blocks = &terms.blocks;
+    let sums = &terms.sums;
     p.acc
-        .par_chunks_mut(BLOCK)
-        .zip(blocks.par_iter())
-        .for_each(|(acc, block)| {
-            for (a, s) in acc.iter_mut().zip(&block.sums) {
-                *a += s.acc;
-            }
-        });
+        .par_iter_mut()
+        .zip(sums.par_iter())
+        .with_min_len(4096)
+        .for_each(|(a, s)| *a += s.acc);
     p.drho
-        .par_chunks_mut(BLOCK)
-        .zip(blocks.par_iter())
-        .for_each(|(drho, block)| {
-            for (d, s) in drho.iter_mut().zip(&block.sums) {
-                *d += s.drho;
-            }
-        });
+        .par_iter_mut()
+        .zip(sums.par_iter())
+        .with_min_len(4096)
+        .for_each(|(d, s)| *d += s.drho);
 }

@@ -36,6 +36,8 @@ pub struct NeighbourGrid<V: Vector> {
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
     fill: Vec<u32>,
+    /// The most particles in one cell.
+    max_in_cell: u32,
     radius: f64,
     domain: Option<(V, V)>,
     outside: usize,
@@ -59,6 +61,7 @@ impl<V: Vector> NeighbourGrid<V> {
             sorted: Vec::new(),
             cell_of: Vec::new(),
             fill: Vec::new(),
+            max_in_cell: 0,
             radius,
             domain,
             outside: 0,
@@ -189,7 +192,9 @@ impl<V: Vector> NeighbourGrid<V> {
         for &c in &self.cell_of {
             self.cell_start[c as usize + 1] += 1;
         }
+        self.max_in_cell = 0;
         for c in 0..n_cells {
+            self.max_in_cell = self.max_in_cell.max(self.cell_start[c + 1]);
             self.cell_start[c + 1] += self.cell_start[c];
         }
         self.sorted.resize(n, 0);
@@ -273,6 +278,49 @@ impl<V: Vector> NeighbourGrid<V> {
             }
         }
         true
+    }
+
+    /// The stripes of a half sweep, or `None` on a grid with a periodic axis.
+    ///
+    /// A stripe is `reach` consecutive cell layers along the last axis (y in 2D, z in 3D).
+    /// [`Self::for_each_forward`] gives each particle of a stripe the neighbours that come
+    /// after it in the grid's cell order, which lie in its own stripe or the next one: the
+    /// even stripes can then be swept in parallel, and then the odd ones, each pair once.
+    pub fn stripes(&self) -> Option<usize> {
+        if self.periodicity.any() {
+            return None;
+        }
+        let axis = V::DIM - 1;
+        Some(self.dims[axis].div_ceil(self.reach[axis]))
+    }
+
+    /// An upper bound on the candidates of any particle: the cells of a stencil times the
+    /// most particles in one cell.
+    pub fn max_candidates(&self) -> usize {
+        let cells: usize = self.reach[..V::DIM].iter().map(|r| 2 * r + 1).product();
+        cells * self.max_in_cell as usize
+    }
+
+    /// Calls `f(a, runs)` for every particle `a` of stripe `stripe` (see [`Self::stripes`]),
+    /// in the grid's cell order, where `runs` holds the candidates that come after `a` in
+    /// that order: the rest of `a`'s own run of cells, then the later runs of the stencil.
+    /// Every pair within the radius is seen once, from the particle that comes first.
+    #[inline(always)]
+    pub fn for_each_forward(&self, stripe: usize, mut f: impl FnMut(usize, ForwardRuns<'_, V>)) {
+        let axis = V::DIM - 1;
+        let layer: usize = self.dims[..axis].iter().product();
+        let lo = stripe * self.reach[axis] * layer;
+        let hi = ((stripe + 1) * self.reach[axis]).min(self.dims[axis]) * layer;
+        for ci in lo..hi {
+            let c = [
+                ci % self.dims[0],
+                (ci / self.dims[0]) % self.dims[1],
+                ci / (self.dims[0] * self.dims[1]),
+            ];
+            for k in self.cell_start[ci] as usize..self.cell_start[ci + 1] as usize {
+                f(self.sorted[k] as usize, ForwardRuns { grid: self, k, c });
+            }
+        }
     }
 
     /// The first and last cell along each axis (not periodic) that can hold neighbours of a
@@ -583,6 +631,42 @@ pub fn bounding_box<V: Vector>(pos: &[V]) -> (V, V) {
         .reduce(|| (pos[0], pos[0]), |a, b| (a.0.min(b.0), a.1.max(b.1)))
 }
 
+/// The candidates after one particle in the grid's cell order (see
+/// [`NeighbourGrid::for_each_forward`]).
+#[derive(Clone, Copy)]
+pub struct ForwardRuns<'g, V: Vector> {
+    grid: &'g NeighbourGrid<V>,
+    /// The particle's place in the cell-sorted index list.
+    k: usize,
+    c: [usize; 3],
+}
+
+impl<V: Vector> ForwardRuns<'_, V> {
+    /// Calls `f` with each run of candidate indices.
+    #[inline(always)]
+    pub fn for_each(&self, mut f: impl FnMut(&[u32])) {
+        let g = self.grid;
+        let c = self.c;
+        let [(x0, x1), (y0, y1), (_, z1)] = g.stencil(c);
+        let run = |cy: usize, cz: usize| {
+            let first = g.cell_index([x0, cy, cz]);
+            let last = g.cell_index([x1, cy, cz]);
+            &g.sorted[g.cell_start[first] as usize..g.cell_start[last + 1] as usize]
+        };
+        // The rest of the own row, then the later rows of the own plane, then later planes.
+        let end = g.cell_start[g.cell_index([x1, c[1], c[2]]) + 1] as usize;
+        f(&g.sorted[self.k + 1..end]);
+        for cy in c[1] + 1..=y1 {
+            f(run(cy, c[2]));
+        }
+        for cz in c[2] + 1..=z1 {
+            for cy in y0..=y1 {
+                f(run(cy, cz));
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -617,6 +701,41 @@ mod tests {
             }
         }
         set
+    }
+
+    /// The unordered pairs of a half sweep over every stripe, checking that each comes once
+    /// and that the later particle lies in the stripe of the first or in the next one.
+    fn forward_pairs<V: Vector>(
+        pos: &[V],
+        radius: f64,
+        domain: Option<(V, V)>,
+    ) -> BTreeSet<(usize, usize)> {
+        let mut g = NeighbourGrid::new(radius, domain);
+        g.build(pos);
+        let axis = V::DIM - 1;
+        let layer: usize = g.dims[..axis].iter().product();
+        let stripe_of = |i: usize| g.cell_of[i] as usize / layer / g.reach[axis];
+        let mut set = BTreeSet::new();
+        for s in 0..g.stripes().expect("no periodic axis") {
+            g.for_each_forward(s, |a, runs| {
+                assert_eq!(stripe_of(a), s);
+                runs.for_each(|run| {
+                    for &b in run {
+                        let b = b as usize;
+                        assert_ne!(a, b);
+                        assert!(stripe_of(b) == s || stripe_of(b) == s + 1);
+                        if (pos[a] - pos[b]).length_squared() < radius * radius {
+                            assert!(set.insert((a.min(b), a.max(b))), "pair ({a}, {b}) twice");
+                        }
+                    }
+                });
+            });
+        }
+        set
+    }
+
+    fn unordered(pairs: BTreeSet<(usize, usize)>) -> BTreeSet<(usize, usize)> {
+        pairs.into_iter().filter(|(a, b)| a < b).collect()
     }
 
     /// Random clouds with points snapped to cell edges, duplicated points and points far
@@ -658,6 +777,24 @@ mod tests {
             let domain = Some((DVec3::ZERO, DVec3::ONE));
             prop_assert_eq!(grid_pairs(&pos, radius, domain), brute_pairs(&pos, radius));
             prop_assert_eq!(grid_pairs(&pos, radius, None), brute_pairs(&pos, radius));
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn a_half_sweep_finds_each_brute_force_pair_once_in_2d(pts in cloud(2), radius in 0.05f64..0.4) {
+            let pos: Vec<DVec2> = pts.iter().map(|p| DVec2::new(p[0], p[1])).collect();
+            let want = unordered(brute_pairs(&pos, radius));
+            prop_assert_eq!(forward_pairs(&pos, radius, Some((DVec2::ZERO, DVec2::ONE))), want.clone());
+            prop_assert_eq!(forward_pairs(&pos, radius, None), want);
+        }
+
+        #[test]
+        fn a_half_sweep_finds_each_brute_force_pair_once_in_3d(pts in cloud(3), radius in 0.05f64..0.4) {
+            let pos: Vec<DVec3> = pts.iter().map(|p| DVec3::from_array(*p)).collect();
+            let want = unordered(brute_pairs(&pos, radius));
+            prop_assert_eq!(forward_pairs(&pos, radius, Some((DVec3::ZERO, DVec3::ONE))), want.clone());
+            prop_assert_eq!(forward_pairs(&pos, radius, None), want);
         }
     }
 

@@ -217,6 +217,59 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
         let d = if SEVERAL { rho_a * d } else { d };
         sum.drho += d + t.delta * t.h * k.c0 * diff;
     }
+
+    fn symmetric(&self) -> bool {
+        true
+    }
+
+    /// Both shares of a pair: the rate `F_ab v_ab . r_ab` is the same seen from either side,
+    /// weighted by the other's mass (volume); the diffusion `psi` of `b` is `rho_b - rho_a`
+    /// less the hydrostatic difference along `r_ba = -r_ab`.
+    #[inline(always)]
+    fn add_pairs(
+        &self,
+        p: &Particles<V>,
+        a: usize,
+        nbrs: &[Neighbour<V>],
+        sum: &mut PairSum<V>,
+        reaction: &mut [PairSum<V>],
+    ) {
+        let t = &self.0;
+        let (vel, mass, rho, vol, nf) = (&p.vel, &p.mass, &p.rho, &t.vol, p.n_fluid);
+        let (va, rho_a) = (vel[a], rho[a]);
+        let m_a = if SEVERAL { p.material[a] } else { 0 };
+        let k = t.per_material[usize::from(m_a)];
+        let w_a = if SEVERAL { vol[a] } else { mass[a] };
+        let coef = t.delta * t.h * k.c0;
+        let mut d = 0.0;
+        for (n, r) in nbrs.iter().zip(reaction) {
+            let b = n.b;
+            let fv = n.f * (va - vel[b]).dot(n.r);
+            let w_b = if SEVERAL { vol[b] } else { mass[b] };
+            let (mut da, mut db) = if SEVERAL {
+                (rho_a * w_b * fv, rho[b] * w_a * fv)
+            } else {
+                (w_b * fv, w_a * fv)
+            };
+            if DIFFUSION > 0 {
+                // Masked, not branched, to pairs of fluid particles of one material.
+                let same = a < nf && b < nf && (!SEVERAL || p.material[b] == m_a);
+                let (mut psi_a, mut psi_b) = (rho_a - rho[b], rho[b] - rho_a);
+                if DIFFUSION == 2 {
+                    let gr = k.hydro * t.g.dot(n.r);
+                    psi_a -= k.rho0 * (pow_1p(gr, k.inv_gamma) - 1.0);
+                    psi_b -= k.rho0 * (pow_1p(-gr, k.inv_gamma) - 1.0);
+                }
+                // r dW/dr = F r^2.
+                let g = 2.0 * coef * n.f * n.r2 * n.inv_r2;
+                da += if same { g * psi_a * vol[b] } else { 0.0 };
+                db += if same { g * psi_b * vol[a] } else { 0.0 };
+            }
+            d += da;
+            r.drho += db;
+        }
+        sum.drho += d;
+    }
 }
 
 /// `(1 + x)^e`: a third-order Taylor series for `|x| < 1e-3` (relative error below 1e-12,

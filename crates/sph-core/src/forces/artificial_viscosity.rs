@@ -91,4 +91,39 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
         }
         sum.acc += s;
     }
+
+    fn symmetric(&self) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn add_pairs(
+        &self,
+        p: &Particles<V>,
+        a: usize,
+        nbrs: &[Neighbour<V>],
+        sum: &mut PairSum<V>,
+        reaction: &mut [PairSum<V>],
+    ) {
+        let t = &self.0;
+        let (vel, mass, rho, material) = (&p.vel, &p.mass, &p.rho, &p.material);
+        let (va, rho_a, m_a) = (vel[a], rho[a], mass[a]);
+        let mut s = V::ZERO;
+        for (n, r) in nbrs.iter().zip(reaction) {
+            let b = n.b;
+            // v_ab . r_ab = v_ba . r_ba: Pi_ab = Pi_ba.
+            let vr = (va - vel[b]).dot(n.r).min(0.0);
+            let alpha_c = if SEVERAL {
+                0.5 * (t.alpha_c[usize::from(material[a])] + t.alpha_c[usize::from(material[b])])
+            } else {
+                t.alpha_c[0]
+            };
+            let mu = t.h * vr * n.inv_r2;
+            let pi = (-alpha_c * mu + t.beta * mu * mu) / (0.5 * (rho_a + rho[b]));
+            let fpi = n.f * pi;
+            s -= n.r * (fpi * mass[b]);
+            r.acc += n.r * (fpi * m_a);
+        }
+        sum.acc += s;
+    }
 }

@@ -121,4 +121,44 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for LaminarTerm<SEVERAL> {
         }
         sum.acc += s;
     }
+
+    fn symmetric(&self) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn add_pairs(
+        &self,
+        p: &Particles<V>,
+        a: usize,
+        nbrs: &[Neighbour<V>],
+        sum: &mut PairSum<V>,
+        reaction: &mut [PairSum<V>],
+    ) {
+        let (vel, mass, rho, material, nf) = (&p.vel, &p.mass, &p.rho, &p.material, p.n_fluid);
+        let nu = self.nu[0];
+        let (va, rho_a, m_a) = (vel[a], rho[a], mass[a]);
+        let mut s = V::ZERO;
+        for (n, r) in nbrs.iter().zip(reaction) {
+            let b = n.b;
+            let mu_sum = if SEVERAL {
+                // A wall takes the viscosity of the fluid particle it meets.
+                let own = |i: usize| self.nu[usize::from(material[i])];
+                let (nu_a, nu_b) = match (a < nf, b < nf) {
+                    (true, true) => (own(a), own(b)),
+                    (true, false) => (own(a), own(a)),
+                    (false, true) => (own(b), own(b)),
+                    (false, false) => (0.0, 0.0),
+                };
+                rho_a * nu_a + rho[b] * nu_b
+            } else {
+                nu * (rho_a + rho[b])
+            };
+            let coef = mu_sum / (rho_a * rho[b]) * n.f * n.r2 * n.inv_r2;
+            let vab = va - vel[b];
+            s += vab * (mass[b] * coef);
+            r.acc -= vab * (m_a * coef);
+        }
+        sum.acc += s;
+    }
 }

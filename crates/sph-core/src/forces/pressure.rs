@@ -59,4 +59,30 @@ impl<V: Vector> PairTerm<V> for PressureTerm {
         }
         sum.acc += s;
     }
+
+    fn symmetric(&self) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn add_pairs(
+        &self,
+        p: &Particles<V>,
+        a: usize,
+        nbrs: &[Neighbour<V>],
+        sum: &mut PairSum<V>,
+        reaction: &mut [PairSum<V>],
+    ) {
+        let (mass, q) = (&p.mass, &self.p_rho2);
+        let (qa, m_a) = (q[a], mass[a]);
+        let mut s = V::ZERO;
+        for (n, r) in nbrs.iter().zip(reaction) {
+            // The same factor both ways; grad_b W_ba = -grad_a W_ab. (Walls' shares are
+            // dropped with their accelerations.)
+            let fq = n.f * (qa + q[n.b]);
+            s -= n.r * (fq * mass[n.b]);
+            r.acc += n.r * (fq * m_a);
+        }
+        sum.acc += s;
+    }
 }
