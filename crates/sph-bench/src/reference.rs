@@ -18,8 +18,10 @@
 //!   kicked like velocity; `dt = safety min(h / (c0 + |v|max), sqrt(h / |a|max))`.
 //!
 //! Arrays are contiguous and re-sorted by cell (fluid, then walls) at every step; the pair
-//! pass runs in parallel over particles, each summing over its neighbours found in the five
-//! cells (of width `h`) of each of the five neighbouring rows.
+//! pass visits each pair once, found in the five cells (of width `h`) of each of the five
+//! neighbouring rows, in parallel over stripes of rows ([`Reference::evaluate`]).
+//! [`Pairs::sum`], each particle summing all its neighbours, serves the naive all-pairs
+//! loop.
 
 use glam::DVec2;
 use rayon::prelude::*;
@@ -266,34 +268,62 @@ impl Reference {
         }
     }
 
-    /// Pressures, then every particle's density rate and acceleration in one pass over
-    /// the neighbours found on the cell grid.
+    /// Pressures, then every particle's density rate and acceleration in one pass that
+    /// visits each pair once (as the framework's pass does): stripes of two cell rows, the
+    /// even stripes in parallel, then the odd ones; a particle's pairs are those after it in
+    /// cell order, which lie in its own stripe or the next.
     pub fn evaluate(&mut self) {
         self.build_grid();
         self.pressures();
+        let n = self.state.pos.len();
         let (mut drho, mut acc) = (
             std::mem::take(&mut self.state.drho),
             std::mem::take(&mut self.state.acc),
         );
+        drho.clear();
+        drho.resize(n, 0.0);
+        acc.clear();
+        acc.resize(n, DVec2::ZERO);
+        let out = Shared(drho.as_mut_ptr(), acc.as_mut_ptr(), n);
         let pair = Pairs::new(self);
         let s = &self.state;
-        let (cell_of, cell_start, sorted, dims) = (&s.cell_of, &s.cell_start, &s.sorted, s.dims);
-        drho.par_iter_mut()
-            .zip(acc.par_iter_mut())
-            .enumerate()
-            .with_min_len(256)
-            .for_each(|(a, out)| {
-                let c = cell_of[a] as usize;
-                let (cx, cy) = (c % dims[0], c / dims[0]);
-                let (x0, x1) = (cx.saturating_sub(2), (cx + 2).min(dims[0] - 1));
-                let rows = cy.saturating_sub(2)..=(cy + 2).min(dims[1] - 1);
-                let candidates = rows.flat_map(|row| {
-                    let first = cell_start[x0 + dims[0] * row] as usize;
-                    let last = cell_start[x1 + 1 + dims[0] * row] as usize;
-                    sorted[first..last].iter().map(|b| *b as usize)
+        let (cell_start, sorted, dims) = (&s.cell_start, &s.sorted, s.dims);
+        let run = |x0: usize, x1: usize, row: usize| {
+            let first = cell_start[x0 + dims[0] * row] as usize;
+            let last = cell_start[x1 + 1 + dims[0] * row] as usize;
+            &sorted[first..last]
+        };
+        let stripes = dims[1].div_ceil(2);
+        for colour in 0..2 {
+            (0..stripes.div_ceil(2))
+                .into_par_iter()
+                .with_max_len(1)
+                .for_each(|j| {
+                    let stripe = 2 * j + colour;
+                    for cy in 2 * stripe..(2 * stripe + 2).min(dims[1]) {
+                        let rows = cy + 1..=(cy + 2).min(dims[1] - 1);
+                        for cx in 0..dims[0] {
+                            let c = cx + dims[0] * cy;
+                            let (x0, x1) = (cx.saturating_sub(2), (cx + 2).min(dims[0] - 1));
+                            let row_end = cell_start[x1 + 1 + dims[0] * cy] as usize;
+                            for k in cell_start[c] as usize..cell_start[c + 1] as usize {
+                                let tail = &sorted[k + 1..row_end];
+                                let later = rows.clone().flat_map(|row| run(x0, x1, row));
+                                let candidates = tail.iter().chain(later).map(|b| *b as usize);
+                                // SAFETY: the pairs of stripe `stripe` reach only its own
+                                // particles and those of the next stripe; the other stripes
+                                // of this colour are two or more apart.
+                                unsafe { pair.sum_once(sorted[k] as usize, candidates, &out) };
+                            }
+                        }
+                    }
                 });
-                pair.sum(a, candidates, out);
-            });
+        }
+        let (g, nf) = (self.params.g, s.n_fluid);
+        acc.par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(i, a)| *a = if i < nf { g + *a } else { DVec2::ZERO });
         self.state.drho = drho;
         self.state.acc = acc;
     }
@@ -383,6 +413,84 @@ impl<'a> Pairs<'a> {
         }
         *drho = d + self.diffusion * diff;
         *acc = if fluid_a { prm.g + s_acc } else { DVec2::ZERO };
+    }
+
+    /// Both shares of every pair `(a, b)`, `b` in `candidates` within the support: `a`'s
+    /// summed here and added once, `b`'s added at once (gravity is added after the sweep).
+    ///
+    /// # Safety
+    /// No other thread may touch the entries of `a` or of any candidate during the call.
+    #[inline(always)]
+    pub(crate) unsafe fn sum_once(
+        &self,
+        a: usize,
+        candidates: impl Iterator<Item = usize>,
+        out: &Shared,
+    ) {
+        let (s, prm) = (self.s, &self.prm);
+        let (pos, vel, rho, p, mass, nf) = (&s.pos, &s.vel, &s.rho, &s.p, &s.mass, s.n_fluid);
+        let (xa, va, rho_a, m_a) = (pos[a], vel[a], rho[a], mass[a]);
+        let fluid_a = a < nf;
+        let qa = p[a] / (rho_a * rho_a);
+        let (mut d, mut s_acc) = (0.0, DVec2::ZERO);
+        for b in candidates {
+            let r = xa - pos[b];
+            let r2 = r.length_squared();
+            if r2 >= self.r2max {
+                continue;
+            }
+            let f = self.kernel.grad_factor(r2.sqrt());
+            let inv_r2 = 1.0 / (r2 + self.eta2);
+            let vr = (va - vel[b]).dot(r);
+            let (mut da, mut db) = (mass[b] * f * vr, m_a * f * vr);
+            let fluid_b = b < nf;
+            if fluid_a && fluid_b {
+                let gr = self.hydro * prm.g.dot(r);
+                let psi_a = rho_a - rho[b] - prm.rho0 * (pow_1p(gr, 1.0 / 7.0) - 1.0);
+                let psi_b = rho[b] - rho_a - prm.rho0 * (pow_1p(-gr, 1.0 / 7.0) - 1.0);
+                let k = self.diffusion * 2.0 * f * r2 * inv_r2;
+                da += k * psi_a * mass[b] / rho[b];
+                db += k * psi_b * m_a / rho_a;
+            }
+            d += da;
+            let mut acc_b = DVec2::ZERO;
+            if fluid_a || fluid_b {
+                let qb = p[b] / (rho[b] * rho[b]);
+                let mu = prm.h * vr.min(0.0) * inv_r2;
+                let pi = -self.alpha_c * mu / (0.5 * (rho_a + rho[b]));
+                let fq = f * (qa + qb + pi);
+                s_acc -= r * (fq * mass[b]);
+                acc_b = r * (fq * m_a);
+            }
+            // SAFETY: by the caller's guarantee.
+            unsafe { out.add(b, db, acc_b) };
+        }
+        // SAFETY: by the caller's guarantee.
+        unsafe { out.add(a, d, s_acc) };
+    }
+}
+
+/// The density rates and accelerations of all particles, added to by the stripes of one
+/// colour of [`Reference::evaluate`].
+pub(crate) struct Shared(*mut f64, *mut DVec2, usize);
+
+// SAFETY: written only through `Shared::add`, whose callers guarantee that no two threads add
+// to one particle at once.
+unsafe impl Sync for Shared {}
+
+impl Shared {
+    /// Adds `(d, a)` to particle `i`'s density rate and acceleration.
+    ///
+    /// # Safety
+    /// No other thread may touch particle `i`'s entries during the call.
+    #[inline(always)]
+    unsafe fn add(&self, i: usize, d: f64, a: DVec2) {
+        assert!(i < self.2);
+        // SAFETY: in bounds (checked) and exclusive by the caller's guarantee.
+        unsafe {
+            *self.0.add(i) += d;
+            *self.1.add(i) += a;
+        }
     }
 }
 

@@ -351,10 +351,14 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
         // colour never add to the same particle.
         for colour in 0..2 {
             terms.blocks[..stripes]
-                .par_iter_mut()
+                .par_chunks_mut(2)
+                .with_max_len(1)
                 .enumerate()
-                .filter(|(s, _)| s % 2 == colour)
-                .for_each(|(s, block)| {
+                .for_each(|(j, pair)| {
+                    let Some(block) = pair.get_mut(colour) else {
+                        return;
+                    };
+                    let s = 2 * j + colour;
                     // Room for every candidate, grown in powers of two as the densest
                     // cell fills up (rarely, after the first steps).
                     if block.nbrs.len() < room {

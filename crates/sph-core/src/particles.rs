@@ -241,18 +241,18 @@ pub fn scatter<V: Vector>(
     p.next_entity.resize(n, Entity::PLACEHOLDER);
     for (e, mut slot, mut x, mut v, mut rho, mut pressure, a, drho) in q.iter_mut() {
         let s = slot.0 as usize;
-        x.0 = p.pos[s];
-        v.0 = p.vel[s];
-        rho.0 = p.rho[s];
-        pressure.0 = p.p[s];
+        x.bypass_change_detection().0 = p.pos[s];
+        v.bypass_change_detection().0 = p.vel[s];
+        rho.bypass_change_detection().0 = p.rho[s];
+        pressure.bypass_change_detection().0 = p.p[s];
         if let (Some(mut a), true) = (a, s < p.n_fluid) {
-            a.0 = p.acc[s];
+            a.bypass_change_detection().0 = p.acc[s];
         }
         if let (Some(mut d), true) = (drho, p.density_rate) {
-            d.0 = p.drho[s];
+            d.bypass_change_detection().0 = p.drho[s];
         }
         let r = ranks[s];
-        slot.0 = r;
+        slot.bypass_change_detection().0 = r;
         p.next_entity[r as usize] = e;
     }
     std::mem::swap(&mut p.entity, &mut p.next_entity);
