@@ -122,3 +122,15 @@ fn laminar_viscosity_beside_generalised_walls() {
 fn three_dimensions() {
     compare_scene("dam_break_3d_obstacle.ron", &["resolution.dx=0.1"], 50);
 }
+
+#[test]
+fn moving_walls_keep_their_wall_pairs_in_the_continuity_equation() {
+    // The obstacle on the tank floor slides along it: the pairs between its particles and
+    // the floor's add to the density rates of both.
+    let slide = r#"walls.0.motion={"Sliding": [0.5, 0.0]}"#;
+    compare_scene(
+        "dam_break_obstacle_2d.ron",
+        &["resolution.dx=0.04", slide],
+        100,
+    );
+}

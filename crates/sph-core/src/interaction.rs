@@ -115,6 +115,14 @@ pub trait PairTerm<V: Vector>: Send + Sync + 'static {
     /// particle `a` (fluid or wall) into `sum`.
     fn add(&self, parts: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>);
 
+    /// Whether the term adds anything for a pair of two walls in this evaluation (called
+    /// after [`Self::prepare`]; default: yes). When no term of a pass does, walls are given
+    /// only their fluid neighbours (as DualSPHysics' boundary particles, which see only
+    /// fluid).
+    fn wall_pairs(&self) -> bool {
+        true
+    }
+
     /// Whether the term implements [`Self::add_pairs`], so that a pass of such terms can
     /// visit each pair once (default: no).
     fn symmetric(&self) -> bool {
@@ -223,15 +231,22 @@ impl<V: Vector> Block<V> {
         *count += 1;
     }
 
-    /// Adds the candidates of `run` within the radius of `a` to `nbrs`.
+    /// Adds the candidates `b < bmax` of `run` within the radius of `a` to `nbrs`.
     #[inline(always)]
-    fn scan(&mut self, count: &mut usize, pos: &[V], a: usize, run: &[u32], r2max: f64) {
+    fn scan(
+        &mut self,
+        count: &mut usize,
+        pos: &[V],
+        (a, bmax): (usize, usize),
+        run: &[u32],
+        r2max: f64,
+    ) {
         let xa = pos[a];
         for &b in run {
             let b = b as usize;
             let r = xa - pos[b];
             let r2 = r.length_squared();
-            if r2 < r2max && b != a {
+            if r2 < r2max && b != a && b < bmax {
                 let n = Neighbour {
                     b,
                     r,
@@ -246,7 +261,14 @@ impl<V: Vector> Block<V> {
     /// [`Self::scan`] into a buffer with room for every candidate of `run` after `count`:
     /// each candidate is written, and kept by advancing the count (no branch).
     #[inline(always)]
-    fn scan_into(&mut self, count: &mut usize, pos: &[V], a: usize, run: &[u32], r2max: f64) {
+    fn scan_into(
+        &mut self,
+        count: &mut usize,
+        pos: &[V],
+        (a, bmax): (usize, usize),
+        run: &[u32],
+        r2max: f64,
+    ) {
         let xa = pos[a];
         let nbrs = &mut self.nbrs[*count..*count + run.len()];
         let mut k = 0;
@@ -260,20 +282,30 @@ impl<V: Vector> Block<V> {
                 r2,
                 ..Neighbour::default()
             };
-            k += usize::from(r2 < r2max);
+            k += usize::from(r2 < r2max && b < bmax);
         }
         *count += k;
     }
 
-    /// Puts all the neighbours of `a` (index, `r_ab`, `r_ab^2`) at the front of `nbrs` and
-    /// returns their number.
+    /// Puts the neighbours `b < bmax` of `a` (index, `r_ab`, `r_ab^2`) at the front of
+    /// `nbrs` and returns their number.
     #[inline(always)]
-    fn collect(&mut self, grid: &NeighbourGrid<V>, pos: &[V], a: usize, r2max: f64) -> usize {
+    fn collect(
+        &mut self,
+        grid: &NeighbourGrid<V>,
+        pos: &[V],
+        (a, bmax): (usize, usize),
+        r2max: f64,
+    ) -> usize {
         let mut count = 0;
-        let flat = grid.candidate_runs(pos[a], |run| self.scan(&mut count, pos, a, run, r2max));
+        let ab = (a, bmax);
+        let flat = grid.candidate_runs(pos[a], |run| self.scan(&mut count, pos, ab, run, r2max));
         if !flat {
             let nbrs = &mut self.nbrs;
             grid.for_each_neighbour(pos, a, |b, r, r2| {
+                if b >= bmax {
+                    return;
+                }
                 let n = Neighbour {
                     b,
                     r,
@@ -337,6 +369,10 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
     let eta2 = 0.01 * kernel.h() * kernel.h();
     terms.sums.clear();
     terms.sums.resize(n, PairSum::default());
+    // Walls see only fluid neighbours when no term needs a wall-wall pair.
+    let wall_pairs = list.iter().any(|t| t.wall_pairs());
+    let nf = p.n_fluid;
+    let bmax = |a: usize| if wall_pairs || a < nf { usize::MAX } else { nf };
     let stripes = grid
         .stripes()
         .filter(|&s| s >= MIN_STRIPES && list.iter().all(|t| t.symmetric()));
@@ -367,7 +403,8 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                     }
                     grid.for_each_forward(s, |a, runs| {
                         let mut count = 0;
-                        runs.for_each(|run| block.scan_into(&mut count, &p.pos, a, run, r2max));
+                        let ab = (a, bmax(a));
+                        runs.for_each(|run| block.scan_into(&mut count, &p.pos, ab, run, r2max));
                         let nbrs = &mut block.nbrs[..count];
                         finish(nbrs, &kernel, eta2);
                         block.reaction.clear();
@@ -399,7 +436,7 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
             .enumerate()
             .for_each(|(k, (sums, block))| {
                 for (a, sum) in (k * BLOCK..).zip(sums) {
-                    let count = block.collect(&grid, &p.pos, a, r2max);
+                    let count = block.collect(&grid, &p.pos, (a, bmax(a)), r2max);
                     let nbrs = &mut block.nbrs[..count];
                     finish(nbrs, &kernel, eta2);
                     for t in list {

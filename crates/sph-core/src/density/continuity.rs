@@ -104,6 +104,7 @@ impl Model for ContinuityDensity {
             h,
             g,
             vol: Vec::new(),
+            walls_move: true,
         };
         let several = materials.len() > 1;
         b.use_density_rate();
@@ -154,6 +155,8 @@ struct ContinuityTerm<V: Vector> {
     g: V,
     /// `m_b / rho_b` of every particle, for the pass under way.
     vol: Vec<f64>,
+    /// Whether any wall particle has a velocity, for the pass under way.
+    walls_move: bool,
 }
 
 /// The continuity rate with diffusion `DIFFUSION` (0 none, 1 Molteni-Colagrossi,
@@ -169,6 +172,10 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
 
     fn prepare(&mut self, parts: &Particles<V>) {
         let t = &mut self.0;
+        t.walls_move = parts.vel[parts.n_fluid..]
+            .par_iter()
+            .with_min_len(4096)
+            .any(|v| v.length_squared() > 0.0);
         if SEVERAL || DIFFUSION > 0 {
             t.vol.resize(parts.len(), 0.0);
             t.vol
@@ -220,6 +227,13 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
 
     fn symmetric(&self) -> bool {
         true
+    }
+
+    /// Two walls add to each other's rate only when they move apart or together (the
+    /// diffusion is between fluid particles only); walls that all stand still need no
+    /// wall-wall pairs.
+    fn wall_pairs(&self) -> bool {
+        self.0.walls_move
     }
 
     /// Both shares of a pair: the rate `F_ab v_ab . r_ab` is the same seen from either side,

@@ -96,6 +96,11 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
         true
     }
 
+    /// Walls take no acceleration.
+    fn wall_pairs(&self) -> bool {
+        false
+    }
+
     #[inline(always)]
     fn add_pairs(
         &self,

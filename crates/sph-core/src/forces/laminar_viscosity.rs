@@ -126,6 +126,11 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for LaminarTerm<SEVERAL> {
         true
     }
 
+    /// Walls take no acceleration.
+    fn wall_pairs(&self) -> bool {
+        false
+    }
+
     #[inline(always)]
     fn add_pairs(
         &self,

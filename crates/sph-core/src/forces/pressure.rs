@@ -64,6 +64,11 @@ impl<V: Vector> PairTerm<V> for PressureTerm {
         true
     }
 
+    /// Walls take no acceleration.
+    fn wall_pairs(&self) -> bool {
+        false
+    }
+
     #[inline(always)]
     fn add_pairs(
         &self,
