@@ -1,5 +1,6 @@
 //! The framework's dam-break step against the plain-Rust reference, stage by stage, at three
-//! sizes, and the naive all-pairs loop at 2,000 and 8,000 particles.
+//! sizes (and the pair pass visiting each pair once against each particle summing all its
+//! neighbours), and the naive all-pairs loop at 2,000 and 8,000 particles.
 //!
 //! `cargo bench -p sph-bench` (or `-- whole_step` for one group). Each figure is the time of
 //! one call; the fluid particle-steps per second of a step are `N / time`.
@@ -9,7 +10,7 @@ use glam::DVec2;
 use sph_bench::{dam_break, naive, reference_from};
 use sph_core::bevy_ecs::system::RunSystemOnce;
 use sph_core::integrate::leapfrog::{kick, kick_drift};
-use sph_core::interaction::pair_pass;
+use sph_core::interaction::{Neighbour, PairStage, PairSum, PairTerm, PairTerms, pair_pass};
 use sph_core::kernel::WendlandC2;
 use sph_core::neighbours::NeighbourGrid;
 use sph_core::particles::Particles;
@@ -34,6 +35,19 @@ fn group<'a>(
 /// through rayon's global queue).
 fn on_pool<R: Send>(b: &mut criterion::Bencher, mut f: impl FnMut() -> R + Send) {
     b.iter(|| rayon::scope(|_| f()))
+}
+
+/// A term that adds nothing and is not symmetric: with it, the pass has every particle sum
+/// all its neighbours (each pair visited from both sides). It needs no wall-wall pairs, so
+/// the comparison is of the two sweeps alone.
+struct BothSides;
+
+impl PairTerm<DVec2> for BothSides {
+    fn add(&self, _: &Particles<DVec2>, _: usize, _: &[Neighbour<DVec2>], _: &mut PairSum<DVec2>) {}
+
+    fn wall_pairs(&self) -> bool {
+        false
+    }
 }
 
 fn whole_step(c: &mut Criterion) {
@@ -78,6 +92,19 @@ fn stages(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("density_and_forces/reference", n), |b| {
             on_pool(b, || reference.evaluate())
         });
+        world
+            .resource_mut::<PairTerms<DVec2>>()
+            .push(PairStage::Forces, BothSides);
+        g.bench_function(
+            BenchmarkId::new("density_and_forces/framework_both_sides", n),
+            |b| {
+                on_pool(b, || {
+                    world
+                        .run_system_once(pair_pass::<DVec2, WendlandC2, 1>)
+                        .unwrap()
+                })
+            },
+        );
         g.bench_function(BenchmarkId::new("integration/framework", n), |b| {
             on_pool(b, || {
                 world.run_system_once(kick_drift::<DVec2>).unwrap();

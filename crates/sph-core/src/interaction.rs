@@ -191,6 +191,13 @@ impl<V: Vector> PairTerms<V> {
         self.passes[pass].iter().map(|t| t.name()).collect()
     }
 
+    /// Whether every term of pass `pass` (0: density, 1: forces) is
+    /// [symmetric](PairTerm::symmetric), so that the pass visits each pair once on a grid
+    /// without periodic axes (and with at least four stripes).
+    pub fn symmetric(&self, pass: usize) -> bool {
+        self.passes[pass].iter().all(|t| t.symmetric())
+    }
+
     /// Whether the last sweep of pass `pass` (0: density, 1: forces) visited each pair once
     /// (see [the pair pass](self)).
     pub fn each_pair_once(&self, pass: usize) -> bool {
@@ -375,7 +382,7 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
     let bmax = |a: usize| if wall_pairs || a < nf { usize::MAX } else { nf };
     let stripes = grid
         .stripes()
-        .filter(|&s| s >= MIN_STRIPES && list.iter().all(|t| t.symmetric()));
+        .filter(|&s| s >= MIN_STRIPES && terms.symmetric(PASS));
     terms.once[PASS] = stripes.is_some();
     if let Some(stripes) = stripes {
         if terms.blocks.len() < stripes {

@@ -244,12 +244,22 @@ impl<V: Vector> Simulation<V> {
                 }
             }
         }
-        // Each pair pass lists its terms.
+        // Each pair pass lists its terms and how it sweeps.
         let terms = self.world.resource::<crate::interaction::PairTerms<V>>();
+        let periodic = self
+            .world
+            .resource::<crate::neighbours::NeighbourGrid<V>>()
+            .periodicity()
+            .any();
         for (_, name) in &mut out {
             if name.starts_with("pair_pass<") {
                 let pass = usize::from(name.ends_with("1>"));
-                *name = format!("{name}: {}", terms.names(pass).join(", "));
+                let sweep = if terms.symmetric(pass) && !periodic {
+                    "each pair once"
+                } else {
+                    "all neighbours of each particle"
+                };
+                *name = format!("{name}: {} ({sweep})", terms.names(pass).join(", "));
             }
         }
         out
