@@ -12,8 +12,9 @@
 //! - Tait `P = B ((rho/rho0)^7 - 1)`, `B = c0^2 rho0 / 7`;
 //! - pressure gradient `-sum_b m_b (P_a/rho_a^2 + P_b/rho_b^2) grad_a W_ab` and Monaghan's
 //!   artificial viscosity (alpha only) on fluid particles, plus gravity;
-//! - dynamic boundary particles: walls integrate the continuity equation, never move, and
-//!   keep `rho >= rho0`;
+//! - dynamic boundary particles: walls integrate the continuity equation over their fluid
+//!   neighbours (two walls that never move add nothing to each other), never move, and keep
+//!   `rho >= rho0`;
 //! - velocity Verlet: kick and drift with the previous rates, one evaluation, kick; density
 //!   kicked like velocity; `dt = safety min(h / (c0 + |v|max), sqrt(h / |a|max))`.
 //!
@@ -434,6 +435,11 @@ impl<'a> Pairs<'a> {
         let qa = p[a] / (rho_a * rho_a);
         let (mut d, mut s_acc) = (0.0, DVec2::ZERO);
         for b in candidates {
+            let fluid_b = b < nf;
+            // Two walls standing still add nothing to each other.
+            if !fluid_a && !fluid_b {
+                continue;
+            }
             let r = xa - pos[b];
             let r2 = r.length_squared();
             if r2 >= self.r2max {
@@ -443,7 +449,6 @@ impl<'a> Pairs<'a> {
             let inv_r2 = 1.0 / (r2 + self.eta2);
             let vr = (va - vel[b]).dot(r);
             let (mut da, mut db) = (mass[b] * f * vr, m_a * f * vr);
-            let fluid_b = b < nf;
             if fluid_a && fluid_b {
                 let gr = self.hydro * prm.g.dot(r);
                 let psi_a = rho_a - rho[b] - prm.rho0 * (pow_1p(gr, 1.0 / 7.0) - 1.0);
@@ -453,17 +458,14 @@ impl<'a> Pairs<'a> {
                 db += k * psi_b * m_a / rho_a;
             }
             d += da;
-            let mut acc_b = DVec2::ZERO;
-            if fluid_a || fluid_b {
-                let qb = p[b] / (rho[b] * rho[b]);
-                let mu = prm.h * vr.min(0.0) * inv_r2;
-                let pi = -self.alpha_c * mu / (0.5 * (rho_a + rho[b]));
-                let fq = f * (qa + qb + pi);
-                s_acc -= r * (fq * mass[b]);
-                acc_b = r * (fq * m_a);
-            }
+            // Pressure and viscosity; a wall's share is dropped after the sweep.
+            let qb = p[b] / (rho[b] * rho[b]);
+            let mu = prm.h * vr.min(0.0) * inv_r2;
+            let pi = -self.alpha_c * mu / (0.5 * (rho_a + rho[b]));
+            let fq = f * (qa + qb + pi);
+            s_acc -= r * (fq * mass[b]);
             // SAFETY: by the caller's guarantee.
-            unsafe { out.add(b, db, acc_b) };
+            unsafe { out.add(b, db, r * (fq * m_a)) };
         }
         // SAFETY: by the caller's guarantee.
         unsafe { out.add(a, d, s_acc) };
