@@ -85,6 +85,11 @@ impl<V: Vector> std::ops::AddAssign for PairSum<V> {
 
 /// A sum over neighbours, evaluated in the [pair pass](self).
 ///
+/// A term needs only [`add`](Self::add). One that also gives both shares of a pair
+/// ([`symmetric`](Self::symmetric), [`add_pairs`](Self::add_pairs)) lets its pass visit each
+/// pair once, as the built-in terms do; and one that adds nothing between two walls says so
+/// ([`wall_pairs`](Self::wall_pairs)).
+///
 /// ```
 /// use glam::DVec2;
 /// use sph_core::interaction::{Neighbour, PairSum, PairTerm};
@@ -99,6 +104,25 @@ impl<V: Vector> std::ops::AddAssign for PairSum<V> {
 ///             sum.acc -= nbrs.iter().map(|n| n.r).sum::<DVec2>() * self.k;
 ///         }
 ///     }
+///
+///     fn symmetric(&self) -> bool { true }
+///
+///     /// `a` gets `-k r_ab`, `b` gets `-k r_ba = k r_ab` (walls' accelerations are dropped).
+///     fn add_pairs(
+///         &self,
+///         _: &Particles<DVec2>,
+///         _a: usize,
+///         nbrs: &[Neighbour<DVec2>],
+///         sum: &mut PairSum<DVec2>,
+///         reaction: &mut [PairSum<DVec2>],
+///     ) {
+///         for (n, r) in nbrs.iter().zip(reaction) {
+///             sum.acc -= n.r * self.k;
+///             r.acc += n.r * self.k;
+///         }
+///     }
+///
+///     fn wall_pairs(&self) -> bool { false }
 /// }
 /// ```
 pub trait PairTerm<V: Vector>: Send + Sync + 'static {
