@@ -62,6 +62,23 @@ struct ViscosityTerm {
 /// The artificial-viscosity term of the pair pass, for one material or `SEVERAL`.
 struct Viscosity<const SEVERAL: bool>(ViscosityTerm);
 
+impl<const SEVERAL: bool> Viscosity<SEVERAL> {
+    /// `Pi_ab` of `a` and its neighbour `n` (equal to `Pi_ba`: `v_ab . r_ab = v_ba . r_ba`).
+    #[inline(always)]
+    fn pi<V: Vector>(&self, p: &Particles<V>, a: usize, n: &Neighbour<V>) -> f64 {
+        let (t, b) = (&self.0, n.b);
+        // Receding pairs (v_ab . r_ab >= 0) give mu = 0, so no branch is needed.
+        let vr = (p.vel[a] - p.vel[b]).dot(n.r).min(0.0);
+        let alpha_c = if SEVERAL {
+            0.5 * (t.alpha_c[usize::from(p.material[a])] + t.alpha_c[usize::from(p.material[b])])
+        } else {
+            t.alpha_c[0]
+        };
+        let mu = t.h * vr * n.inv_r2;
+        (-alpha_c * mu + t.beta * mu * mu) / (0.5 * (p.rho[a] + p.rho[b]))
+    }
+}
+
 impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
     fn name(&self) -> String {
         "artificial_viscosity".into()
@@ -72,22 +89,10 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
         if !p.is_fluid(a) {
             return;
         }
-        let t = &self.0;
-        let (vel, mass, rho, material) = (&p.vel, &p.mass, &p.rho, &p.material);
-        let (va, rho_a) = (vel[a], rho[a]);
+        let mass = &p.mass;
         let mut s = V::ZERO;
         for n in nbrs {
-            let b = n.b;
-            // Receding pairs (v_ab . r_ab >= 0) give mu = 0, so no branch is needed.
-            let vr = (va - vel[b]).dot(n.r).min(0.0);
-            let alpha_c = if SEVERAL {
-                0.5 * (t.alpha_c[usize::from(material[a])] + t.alpha_c[usize::from(material[b])])
-            } else {
-                t.alpha_c[0]
-            };
-            let mu = t.h * vr * n.inv_r2;
-            let pi = (-alpha_c * mu + t.beta * mu * mu) / (0.5 * (rho_a + rho[b]));
-            s -= n.r * (n.f * mass[b] * pi);
+            s -= n.r * (n.f * mass[n.b] * self.pi(p, a, n));
         }
         sum.acc += s;
     }
@@ -110,23 +115,12 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
         sum: &mut PairSum<V>,
         reaction: &mut [PairSum<V>],
     ) {
-        let t = &self.0;
-        let (vel, mass, rho, material) = (&p.vel, &p.mass, &p.rho, &p.material);
-        let (va, rho_a, m_a) = (vel[a], rho[a], mass[a]);
+        let (mass, m_a) = (&p.mass, p.mass[a]);
         let mut s = V::ZERO;
         for (n, r) in nbrs.iter().zip(reaction) {
-            let b = n.b;
-            // v_ab . r_ab = v_ba . r_ba: Pi_ab = Pi_ba.
-            let vr = (va - vel[b]).dot(n.r).min(0.0);
-            let alpha_c = if SEVERAL {
-                0.5 * (t.alpha_c[usize::from(material[a])] + t.alpha_c[usize::from(material[b])])
-            } else {
-                t.alpha_c[0]
-            };
-            let mu = t.h * vr * n.inv_r2;
-            let pi = (-alpha_c * mu + t.beta * mu * mu) / (0.5 * (rho_a + rho[b]));
-            let fpi = n.f * pi;
-            s -= n.r * (fpi * mass[b]);
+            // Pi_ab = Pi_ba, and grad_b W_ba = -grad_a W_ab.
+            let fpi = n.f * self.pi(p, a, n);
+            s -= n.r * (fpi * mass[n.b]);
             r.acc += n.r * (fpi * m_a);
         }
         sum.acc += s;

@@ -84,6 +84,30 @@ struct LaminarTerm<const SEVERAL: bool> {
     nu: Vec<f64>,
 }
 
+impl<const SEVERAL: bool> LaminarTerm<SEVERAL> {
+    /// `(mu_a + mu_b) / (rho_a rho_b) F_ab r_ab^2 / (r_ab^2 + eta^2)` of `a` and its
+    /// neighbour `n`, `mu = rho nu` (the same for `b` and `a`). A wall takes the viscosity of
+    /// the fluid particle it meets.
+    #[inline(always)]
+    fn coefficient<V: Vector>(&self, p: &Particles<V>, a: usize, n: &Neighbour<V>) -> f64 {
+        let (rho, b) = (&p.rho, n.b);
+        let mu_sum = if SEVERAL {
+            let own = |i: usize| self.nu[usize::from(p.material[i])];
+            let (nu_a, nu_b) = match (a < p.n_fluid, b < p.n_fluid) {
+                (true, true) => (own(a), own(b)),
+                (true, false) => (own(a), own(a)),
+                (false, true) => (own(b), own(b)),
+                (false, false) => (0.0, 0.0),
+            };
+            rho[a] * nu_a + rho[b] * nu_b
+        } else {
+            self.nu[0] * (rho[a] + rho[b])
+        };
+        // r_ab . grad W / (r^2 + eta^2) = F r^2 / (r^2 + eta^2).
+        mu_sum / (rho[a] * rho[b]) * n.f * n.r2 * n.inv_r2
+    }
+}
+
 impl<V: Vector, const SEVERAL: bool> PairTerm<V> for LaminarTerm<SEVERAL> {
     fn name(&self) -> String {
         "laminar_viscosity".into()
@@ -94,30 +118,11 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for LaminarTerm<SEVERAL> {
         if !p.is_fluid(a) {
             return;
         }
-        let (vel, mass, rho, material, nf) = (&p.vel, &p.mass, &p.rho, &p.material, p.n_fluid);
-        let nu = self.nu[0];
-        let nu_a = if SEVERAL {
-            self.nu[usize::from(material[a])]
-        } else {
-            nu
-        };
-        let (va, rho_a) = (vel[a], rho[a]);
+        let (vel, mass) = (&p.vel, &p.mass);
+        let va = vel[a];
         let mut s = V::ZERO;
         for n in nbrs {
-            let b = n.b;
-            // r_ab . grad W / (r^2 + eta^2) = F r^2 / (r^2 + eta^2).
-            let mu_sum = if SEVERAL {
-                let nu_b = if b < nf {
-                    self.nu[usize::from(material[b])]
-                } else {
-                    nu_a
-                };
-                rho_a * nu_a + rho[b] * nu_b
-            } else {
-                nu * (rho_a + rho[b])
-            };
-            let coef = mass[b] * mu_sum / (rho_a * rho[b]) * n.f * n.r2 * n.inv_r2;
-            s += (va - vel[b]) * coef;
+            s += (va - vel[n.b]) * (mass[n.b] * self.coefficient(p, a, n));
         }
         sum.acc += s;
     }
@@ -140,28 +145,13 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for LaminarTerm<SEVERAL> {
         sum: &mut PairSum<V>,
         reaction: &mut [PairSum<V>],
     ) {
-        let (vel, mass, rho, material, nf) = (&p.vel, &p.mass, &p.rho, &p.material, p.n_fluid);
-        let nu = self.nu[0];
-        let (va, rho_a, m_a) = (vel[a], rho[a], mass[a]);
+        let (vel, mass) = (&p.vel, &p.mass);
+        let (va, m_a) = (vel[a], mass[a]);
         let mut s = V::ZERO;
         for (n, r) in nbrs.iter().zip(reaction) {
-            let b = n.b;
-            let mu_sum = if SEVERAL {
-                // A wall takes the viscosity of the fluid particle it meets.
-                let own = |i: usize| self.nu[usize::from(material[i])];
-                let (nu_a, nu_b) = match (a < nf, b < nf) {
-                    (true, true) => (own(a), own(b)),
-                    (true, false) => (own(a), own(a)),
-                    (false, true) => (own(b), own(b)),
-                    (false, false) => (0.0, 0.0),
-                };
-                rho_a * nu_a + rho[b] * nu_b
-            } else {
-                nu * (rho_a + rho[b])
-            };
-            let coef = mu_sum / (rho_a * rho[b]) * n.f * n.r2 * n.inv_r2;
-            let vab = va - vel[b];
-            s += vab * (mass[b] * coef);
+            let coef = self.coefficient(p, a, n);
+            let vab = va - vel[n.b];
+            s += vab * (mass[n.b] * coef);
             r.acc -= vab * (m_a * coef);
         }
         sum.acc += s;
