@@ -54,15 +54,23 @@ pub struct Neighbour<V: Vector> {
     pub inv_r2: f64,
 }
 
-impl<V: Vector> Default for Neighbour<V> {
-    fn default() -> Self {
+impl<V: Vector> Neighbour<V> {
+    /// A neighbour as the search finds it, before `f` and `inv_r2` are filled in.
+    #[inline(always)]
+    fn found(b: usize, r: V, r2: f64) -> Self {
         Neighbour {
-            b: 0,
-            r: V::ZERO,
-            r2: 0.0,
+            b,
+            r,
+            r2,
             f: 0.0,
             inv_r2: 0.0,
         }
+    }
+}
+
+impl<V: Vector> Default for Neighbour<V> {
+    fn default() -> Self {
+        Neighbour::found(0, V::ZERO, 0.0)
     }
 }
 
@@ -278,12 +286,7 @@ impl<V: Vector> Block<V> {
             let r = xa - pos[b];
             let r2 = r.length_squared();
             if r2 < r2max && b != a && b < bmax {
-                let n = Neighbour {
-                    b,
-                    r,
-                    r2,
-                    ..Neighbour::default()
-                };
+                let n = Neighbour::found(b, r, r2);
                 Self::put(&mut self.nbrs, count, n);
             }
         }
@@ -307,12 +310,7 @@ impl<V: Vector> Block<V> {
             let b = b as usize;
             let r = xa - pos[b];
             let r2 = r.length_squared();
-            nbrs[k] = Neighbour {
-                b,
-                r,
-                r2,
-                ..Neighbour::default()
-            };
+            nbrs[k] = Neighbour::found(b, r, r2);
             k += usize::from(r2 < r2max && b < bmax);
         }
         *count += k;
@@ -337,12 +335,7 @@ impl<V: Vector> Block<V> {
                 if b >= bmax {
                     return;
                 }
-                let n = Neighbour {
-                    b,
-                    r,
-                    r2,
-                    ..Neighbour::default()
-                };
+                let n = Neighbour::found(b, r, r2);
                 Self::put(nbrs, &mut count, n);
             });
         }
