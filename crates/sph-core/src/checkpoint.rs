@@ -7,7 +7,7 @@
 //! components of every particle, keyed by [`ParticleId`], and the registered resources (the
 //! clock, the step statistics, the probe samples, the frames written). Whatever a step computes
 //! afresh (neighbour lists, the contiguous arrays, wall pressures) is not stored. Sampling
-//! decisions depend on the [`SimClock`] alone (see [`Cadence`](crate::probes::Cadence)), so
+//! decisions depend on the [`SimClock`](crate::simulation::SimClock) alone (see [`Cadence`](crate::probes::Cadence)), so
 //! they need no state of their own.
 //!
 //! A model that keeps state across steps registers it with
