@@ -26,7 +26,7 @@
 
 use glam::DVec2;
 use rayon::prelude::*;
-use sph_core::density::continuity::pow_1p;
+use sph_core::density::continuity::Hydrostatic;
 use sph_core::kernel::{Kernel, WendlandC2};
 
 /// The constants of the step.
@@ -355,6 +355,7 @@ pub(crate) struct Pairs<'a> {
     r2max: f64,
     eta2: f64,
     hydro: f64,
+    hydrostatic: Hydrostatic,
     alpha_c: f64,
     diffusion: f64,
 }
@@ -369,6 +370,7 @@ impl<'a> Pairs<'a> {
             r2max: 4.0 * h * h,
             eta2: 0.01 * h * h,
             hydro: prm.rho0 / tait_b(&prm),
+            hydrostatic: Hydrostatic::new(prm.rho0, 7.0),
             alpha_c: prm.alpha * prm.c0,
             diffusion: prm.delta * h * prm.c0,
         }
@@ -401,9 +403,7 @@ impl<'a> Pairs<'a> {
             d += mass[b] * f * vr;
             if fluid_a {
                 if b < nf {
-                    let psi = rho_a
-                        - rho[b]
-                        - prm.rho0 * (pow_1p(self.hydro * prm.g.dot(r), 1.0 / 7.0) - 1.0);
+                    let psi = rho_a - rho[b] - self.hydrostatic.at(self.hydro * prm.g.dot(r));
                     diff += 2.0 * psi * f * r2 * inv_r2 * mass[b] / rho[b];
                 }
                 let qb = p[b] / (rho[b] * rho[b]);
@@ -450,9 +450,9 @@ impl<'a> Pairs<'a> {
             let vr = (va - vel[b]).dot(r);
             let (mut da, mut db) = (mass[b] * f * vr, m_a * f * vr);
             if fluid_a && fluid_b {
-                let gr = self.hydro * prm.g.dot(r);
-                let psi_a = rho_a - rho[b] - prm.rho0 * (pow_1p(gr, 1.0 / 7.0) - 1.0);
-                let psi_b = rho[b] - rho_a - prm.rho0 * (pow_1p(-gr, 1.0 / 7.0) - 1.0);
+                let (h_ab, h_ba) = self.hydrostatic.pair(self.hydro * prm.g.dot(r));
+                let psi_a = rho_a - rho[b] - h_ab;
+                let psi_b = rho[b] - rho_a - h_ba;
                 let k = self.diffusion * 2.0 * f * r2 * inv_r2;
                 da += k * psi_a * mass[b] / rho[b];
                 db += k * psi_b * m_a / rho_a;

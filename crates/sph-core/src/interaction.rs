@@ -310,8 +310,10 @@ impl<V: Vector> Block<V> {
             let b = b as usize;
             let r = xa - pos[b];
             let r2 = r.length_squared();
-            nbrs[k] = Neighbour::found(b, r, r2);
-            k += usize::from(r2 < r2max && b < bmax);
+            // `f` and `inv_r2` are left to `finish`.
+            let n = &mut nbrs[k];
+            (n.b, n.r, n.r2) = (b, r, r2);
+            k += usize::from((r2 < r2max) & (b < bmax));
         }
         *count += k;
     }

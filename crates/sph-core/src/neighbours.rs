@@ -212,11 +212,13 @@ impl<V: Vector> NeighbourGrid<V> {
     fn cell_coords(&self, x: V) -> [usize; 3] {
         let mut c = [0usize; 3];
         for (a, ca) in c.iter_mut().enumerate().take(V::DIM) {
-            let f = ((x.get(a) - self.origin.get(a)) * self.inv_cell[a]).floor();
+            let f = (x.get(a) - self.origin.get(a)) * self.inv_cell[a];
             *ca = if self.periodicity.is_periodic(a) {
-                f.rem_euclid(self.dims[a] as f64) as usize % self.dims[a]
+                f.floor().rem_euclid(self.dims[a] as f64) as usize % self.dims[a]
             } else {
-                f.clamp(0.0, (self.dims[a] - 1) as f64) as usize
+                // Truncation is the floor for `f >= 0` (and a NaN gives 0); no `floor` call,
+                // which the baseline x86-64 target makes a library function.
+                (f.max(0.0) as usize).min(self.dims[a] - 1)
             };
         }
         c
@@ -311,14 +313,21 @@ impl<V: Vector> NeighbourGrid<V> {
         let layer: usize = self.dims[..axis].iter().product();
         let lo = stripe * self.reach[axis] * layer;
         let hi = ((stripe + 1) * self.reach[axis]).min(self.dims[axis]) * layer;
+        // The coordinates of cell `ci`, stepped along with it (no divisions).
+        let mut c = [0, 0, 0];
+        c[axis] = stripe * self.reach[axis];
         for ci in lo..hi {
-            let c = [
-                ci % self.dims[0],
-                (ci / self.dims[0]) % self.dims[1],
-                ci / (self.dims[0] * self.dims[1]),
-            ];
             for k in self.cell_start[ci] as usize..self.cell_start[ci + 1] as usize {
                 f(self.sorted[k] as usize, ForwardRuns { grid: self, k, c });
+            }
+            c[0] += 1;
+            if c[0] == self.dims[0] {
+                c[0] = 0;
+                c[1] += 1;
+                if c[1] == self.dims[1] {
+                    c[1] = 0;
+                    c[2] += 1;
+                }
             }
         }
     }

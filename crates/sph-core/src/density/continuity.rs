@@ -77,7 +77,7 @@ impl Model for ContinuityDensity {
                         rho0: m.rest_density,
                         c0: m.sound_speed,
                         hydro: m.rest_density / t.b,
-                        inv_gamma: 1.0 / t.gamma,
+                        hydrostatic: Hydrostatic::new(m.rest_density, t.gamma),
                     })
                     .collect()
             }
@@ -87,7 +87,7 @@ impl Model for ContinuityDensity {
                     rho0: m.rest_density,
                     c0: m.sound_speed,
                     hydro: 0.0,
-                    inv_gamma: 1.0,
+                    hydrostatic: Hydrostatic::new(m.rest_density, 1.0),
                 })
                 .collect(),
         };
@@ -142,8 +142,8 @@ pub struct DiffusionConstants {
     pub c0: f64,
     /// `rho0 / B` of the Tait equation (0 without it).
     pub hydro: f64,
-    /// `1 / gamma` of the Tait equation.
-    pub inv_gamma: f64,
+    /// The hydrostatic density difference of the Tait equation.
+    pub hydrostatic: Hydrostatic,
 }
 
 /// Resolved parameters of the continuity term.
@@ -210,7 +210,7 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
                 let same = b < nf && (!SEVERAL || p.material[b] == m_a);
                 let mut psi = rho_a - rho[b];
                 if DIFFUSION == 2 {
-                    psi -= k.rho0 * (pow_1p(k.hydro * t.g.dot(n.r), k.inv_gamma) - 1.0);
+                    psi -= k.hydrostatic.at(k.hydro * t.g.dot(n.r));
                 }
                 // r dW/dr = F r^2.
                 let term = 2.0 * psi * n.f * n.r2 * n.inv_r2 * vol[b];
@@ -254,57 +254,134 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
         let m_a = if SEVERAL { p.material[a] } else { 0 };
         let k = t.per_material[usize::from(m_a)];
         let w_a = if SEVERAL { vol[a] } else { mass[a] };
-        let coef = t.delta * t.h * k.c0;
-        let mut d = 0.0;
-        for (n, r) in nbrs.iter().zip(reaction) {
+        // The rate shares of `a` and `b`.
+        let rate = |n: &Neighbour<V>| {
             let b = n.b;
             let fv = n.f * (va - vel[b]).dot(n.r);
-            let w_b = if SEVERAL { vol[b] } else { mass[b] };
-            let (mut da, mut db) = if SEVERAL {
-                (rho_a * w_b * fv, rho[b] * w_a * fv)
+            if SEVERAL {
+                (rho_a * vol[b] * fv, rho[b] * w_a * fv)
             } else {
-                (w_b * fv, w_a * fv)
-            };
-            if DIFFUSION > 0 {
-                // Masked, not branched, to pairs of fluid particles of one material.
-                let same = a < nf && b < nf && (!SEVERAL || p.material[b] == m_a);
-                let (mut psi_a, mut psi_b) = (rho_a - rho[b], rho[b] - rho_a);
-                if DIFFUSION == 2 {
-                    let gr = k.hydro * t.g.dot(n.r);
-                    psi_a -= k.rho0 * (pow_1p(gr, k.inv_gamma) - 1.0);
-                    psi_b -= k.rho0 * (pow_1p(-gr, k.inv_gamma) - 1.0);
-                }
-                // r dW/dr = F r^2.
-                let g = 2.0 * coef * n.f * n.r2 * n.inv_r2;
-                da += if same { g * psi_a * vol[b] } else { 0.0 };
-                db += if same { g * psi_b * vol[a] } else { 0.0 };
+                (mass[b] * fv, w_a * fv)
             }
-            d += da;
-            r.drho += db;
+        };
+        let mut d = 0.0;
+        if DIFFUSION == 0 || a >= nf {
+            // No diffusion, or a wall: the diffusion is between fluid particles only.
+            for (n, r) in nbrs.iter().zip(reaction) {
+                let (da, db) = rate(n);
+                d += da;
+                r.drho += db;
+            }
+        } else {
+            let (coef, vol_a) = (2.0 * t.delta * t.h * k.c0, vol[a]);
+            for (n, r) in nbrs.iter().zip(reaction) {
+                let b = n.b;
+                let (mut da, mut db) = rate(n);
+                // Masked, not branched, to fluid neighbours of `a`'s material;
+                // r dW/dr = F r^2.
+                let same = b < nf && (!SEVERAL || p.material[b] == m_a);
+                let g = if same {
+                    coef * n.f * n.r2 * n.inv_r2
+                } else {
+                    0.0
+                };
+                let psi = rho_a - rho[b];
+                let (psi_a, psi_b) = if DIFFUSION == 2 {
+                    let (h_ab, h_ba) = k.hydrostatic.pair(k.hydro * t.g.dot(n.r));
+                    (psi - h_ab, -psi - h_ba)
+                } else {
+                    (psi, -psi)
+                };
+                da += g * psi_a * vol[b];
+                db += g * psi_b * vol_a;
+                d += da;
+                r.drho += db;
+            }
         }
         sum.drho += d;
     }
 }
 
-/// `(1 + x)^e`: a third-order Taylor series for `|x| < 1e-3` (relative error below 1e-12,
-/// and the hydrostatic `x = rho0 g . r_ab / B` is of order 1e-4), `powf` otherwise.
-#[inline(always)]
-pub fn pow_1p(x: f64, e: f64) -> f64 {
-    if x.abs() < 1e-3 {
-        1.0 + e * x * (1.0 + 0.5 * (e - 1.0) * x * (1.0 + (e - 2.0) / 3.0 * x))
-    } else {
-        (1.0 + x).powf(e)
+/// The hydrostatic density difference of the Tait equation between two particles,
+/// `rho_ab^H = rho0 ((1 + x)^(1/gamma) - 1)` with `x = rho0 g . r_ab / B` (Fourtakas et al.
+/// 2019, eq. 14), by its third-order Taylor series `rho0 (c1 x + c2 x^2 + c3 x^3)` for
+/// `|x| < 1e-3` (relative error below 1e-9; `x` is of order 1e-4 between neighbours) and by
+/// `powf` otherwise.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hydrostatic {
+    rho0: f64,
+    e: f64,
+    /// `rho0 e`, `rho0 e (e - 1) / 2`, `rho0 e (e - 1) (e - 2) / 6` with `e = 1 / gamma`.
+    c: [f64; 3],
+}
+
+impl Hydrostatic {
+    /// The difference for rest density `rho0` and the Tait exponent `gamma`.
+    pub fn new(rho0: f64, gamma: f64) -> Self {
+        let e = 1.0 / gamma;
+        Hydrostatic {
+            rho0,
+            e,
+            c: [
+                rho0 * e,
+                rho0 * e * (e - 1.0) / 2.0,
+                rho0 * e * (e - 1.0) * (e - 2.0) / 6.0,
+            ],
+        }
+    }
+
+    /// `rho^H(x)`.
+    ///
+    /// ```
+    /// use sph_core::density::continuity::Hydrostatic;
+    /// let h = Hydrostatic::new(1000.0, 7.0);
+    /// let x = 2e-4;
+    /// assert!((h.at(x) - 1000.0 * ((1.0f64 + x).powf(1.0 / 7.0) - 1.0)).abs() < 1e-12);
+    /// ```
+    #[inline(always)]
+    pub fn at(&self, x: f64) -> f64 {
+        self.pair(x).0
+    }
+
+    /// `(rho^H(x), rho^H(-x))`, the differences seen from `a` and from `b` (`r_ba = -r_ab`),
+    /// from one series: its odd part changes sign, its even part does not.
+    #[inline(always)]
+    pub fn pair(&self, x: f64) -> (f64, f64) {
+        if x.abs() < 1e-3 {
+            let [c1, c2, c3] = self.c;
+            let x2 = x * x;
+            let odd = x * (c1 + c3 * x2);
+            let even = c2 * x2;
+            (even + odd, even - odd)
+        } else {
+            let h = |x: f64| self.rho0 * ((1.0 + x).powf(self.e) - 1.0);
+            (h(x), h(-x))
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::Hydrostatic;
+
     #[test]
-    fn pow_1p_matches_powf() {
+    fn the_hydrostatic_series_matches_powf_on_both_sides() {
+        let h = Hydrostatic::new(1000.0, 7.0);
+        let exact = |x: f64| 1000.0 * ((1.0f64 + x).powf(1.0 / 7.0) - 1.0);
         for x in [-9e-4, -1e-5, 0.0, 3e-6, 2e-4, 9.9e-4, 0.01, -0.2] {
-            let e = 1.0 / 7.0;
-            let exact = (1.0f64 + x).powf(e);
-            assert!((super::pow_1p(x, e) - exact).abs() < 1e-13, "x = {x}");
+            let (ab, ba) = h.pair(x);
+            // 1e-9 relative to rho0 x, and exact at x = 0.
+            let tol = 1e-9 * 1000.0 * x.abs();
+            assert!(
+                (ab - exact(x)).abs() <= tol,
+                "x = {x}: {ab} against {}",
+                exact(x)
+            );
+            assert!(
+                (ba - exact(-x)).abs() <= tol,
+                "x = {x}: {ba} against {}",
+                exact(-x)
+            );
         }
     }
 }
