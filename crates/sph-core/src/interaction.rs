@@ -5,8 +5,8 @@
 //! neighbours `b` of a particle `a` of terms in `r_ab = x_a - x_b` and the kernel gradient
 //! `grad_a W_ab = F_ab r_ab`, `F_ab = (dW/dr)(r_ab) / r_ab`. Run as separate systems, each
 //! would search (or read a stored list of) the neighbours again. The pass instead finds the
-//! neighbours of `a` once on the [`NeighbourGrid`], with `r_ab`, `r_ab^2` and `F_ab`, into a
-//! small buffer that stays in cache, and hands that run to every registered [`PairTerm`] in
+//! neighbours of `a` once on the [`NeighbourGrid`], with `r_ab`, `r_ab^2`, `F_ab` and
+//! `v_ab . r_ab`, into a small buffer that stays in cache, and hands that run to every registered [`PairTerm`] in
 //! turn (the fused interaction loop of DualSPHysics, Dominguez et al. 2022, sec. 3, with
 //! plug-in terms). Built-in and user terms take the same path:
 //! [`SimBuilder::add_pair_term`](crate::builder::SimBuilder::add_pair_term).
@@ -52,10 +52,13 @@ pub struct Neighbour<V: Vector> {
     /// `1 / (r_ab^2 + eta^2)`, `eta^2 = 0.01 h^2`: the regularised inverse square distance of
     /// the viscosity and density-diffusion terms (Monaghan 1992, eq. 4.2).
     pub inv_r2: f64,
+    /// `v_ab . r_ab`, `v_ab = v_a - v_b`: the approach rate of the continuity equation and the
+    /// artificial viscosity (negative when the two approach; the same seen from `b`).
+    pub vr: f64,
 }
 
 impl<V: Vector> Neighbour<V> {
-    /// A neighbour as the search finds it, before `f` and `inv_r2` are filled in.
+    /// A neighbour as the search finds it, before `f`, `inv_r2` and `vr` are filled in.
     #[inline(always)]
     fn found(b: usize, r: V, r2: f64) -> Self {
         Neighbour {
@@ -64,7 +67,16 @@ impl<V: Vector> Neighbour<V> {
             r2,
             f: 0.0,
             inv_r2: 0.0,
+            vr: 0.0,
         }
+    }
+
+    /// Fills in `f`, `inv_r2` and `vr` for the particle `a` with velocity `v_a`.
+    #[inline(always)]
+    fn complete<K: KernelShape>(&mut self, kernel: &Kernel<K>, eta2: f64, vel: &[V], v_a: V) {
+        self.f = kernel.grad_factor(self.r2.sqrt());
+        self.inv_r2 = 1.0 / (self.r2 + eta2);
+        self.vr = (v_a - vel[self.b]).dot(self.r);
     }
 }
 
@@ -164,7 +176,7 @@ pub trait PairTerm<V: Vector>: Send + Sync + 'static {
     /// Adds each pair `(a, b)`, `b = nbrs[i].b`, to both particles: `a`'s share into `sum`
     /// and `b`'s into `reaction[i]`. `nbrs` holds only the neighbours that come after `a` in
     /// the grid's order, so every pair comes once; `r` is `x_a - x_b` (so `r_ba = -r`) and
-    /// `f`, `r2`, `inv_r2` are the same for both. The result must equal what [`Self::add`]
+    /// `f`, `r2`, `inv_r2`, `vr` are the same for both. The result must equal what [`Self::add`]
     /// gives to round-off. Called only when [`Self::symmetric`] is true.
     fn add_pairs(
         &self,
@@ -310,7 +322,7 @@ impl<V: Vector> Block<V> {
             let b = b as usize;
             let r = xa - pos[b];
             let r2 = r.length_squared();
-            // `f` and `inv_r2` are left to `finish`.
+            // `f`, `inv_r2` and `vr` are left to `Neighbour::complete`.
             let n = &mut nbrs[k];
             (n.b, n.r, n.r2) = (b, r, r2);
             k += usize::from((r2 < r2max) & (b < bmax));
@@ -342,15 +354,6 @@ impl<V: Vector> Block<V> {
             });
         }
         count
-    }
-}
-
-/// Fills in `F_ab` and `1 / (r_ab^2 + eta^2)` of every neighbour.
-#[inline(always)]
-fn finish<V: Vector, K: KernelShape>(nbrs: &mut [Neighbour<V>], kernel: &Kernel<K>, eta2: f64) {
-    for n in nbrs {
-        n.f = kernel.grad_factor(n.r2.sqrt());
-        n.inv_r2 = 1.0 / (n.r2 + eta2);
     }
 }
 
@@ -425,25 +428,27 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                     // cell fills up (rarely, after the first steps).
                     if block.nbrs.len() < room {
                         block.nbrs.resize(room, Neighbour::default());
-                        block.reaction.reserve(room);
+                        block.reaction.resize(room, PairSum::default());
                     }
                     grid.for_each_forward(s, |a, runs| {
                         let mut count = 0;
                         let ab = (a, bmax(a));
                         runs.for_each(|run| block.scan_into(&mut count, &p.pos, ab, run, r2max));
                         let nbrs = &mut block.nbrs[..count];
-                        finish(nbrs, &kernel, eta2);
-                        block.reaction.clear();
-                        block.reaction.resize(count, PairSum::default());
+                        let reaction = &mut block.reaction[..count];
+                        for (n, r) in nbrs.iter_mut().zip(reaction.iter_mut()) {
+                            n.complete(&kernel, eta2, &p.vel, p.vel[a]);
+                            *r = PairSum::default();
+                        }
                         let mut sum = PairSum::default();
                         for t in list {
-                            t.add_pairs(p, a, nbrs, &mut sum, &mut block.reaction);
+                            t.add_pairs(p, a, nbrs, &mut sum, reaction);
                         }
                         // SAFETY: `a` lies in stripe s and every neighbour in s or s + 1;
                         // the other stripes of this colour are two or more apart.
                         unsafe {
                             sums.add(a, sum);
-                            for (nb, r) in nbrs.iter().zip(&block.reaction) {
+                            for (nb, r) in nbrs.iter().zip(reaction.iter()) {
                                 sums.add(nb.b, *r);
                             }
                         }
@@ -464,7 +469,9 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                 for (a, sum) in (k * BLOCK..).zip(sums) {
                     let count = block.collect(&grid, &p.pos, (a, bmax(a)), r2max);
                     let nbrs = &mut block.nbrs[..count];
-                    finish(nbrs, &kernel, eta2);
+                    for n in nbrs.iter_mut() {
+                        n.complete(&kernel, eta2, &p.vel, p.vel[a]);
+                    }
                     for t in list {
                         t.add(p, a, nbrs, sum);
                     }

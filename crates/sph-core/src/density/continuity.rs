@@ -189,8 +189,8 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
     #[inline(always)]
     fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
         let t = &self.0;
-        let (vel, mass, rho, vol, nf) = (&p.vel, &p.mass, &p.rho, &t.vol, p.n_fluid);
-        let (va, rho_a) = (vel[a], rho[a]);
+        let (mass, rho, vol, nf) = (&p.mass, &p.rho, &t.vol, p.n_fluid);
+        let rho_a = rho[a];
         let m_a = if SEVERAL { p.material[a] } else { 0 };
         let k = t.per_material[usize::from(m_a)];
         // The rate of the continuity equation: `m_b F_ab v_ab . r_ab` (`V_b ...` with
@@ -198,7 +198,7 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
         let rate = |n: &Neighbour<V>| {
             let b = n.b;
             let w = if SEVERAL { vol[b] } else { mass[b] };
-            w * n.f * (va - vel[b]).dot(n.r)
+            w * n.f * n.vr
         };
         let (mut d, mut diff) = (0.0, 0.0);
         if DIFFUSION > 0 && a < nf {
@@ -249,15 +249,15 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
         reaction: &mut [PairSum<V>],
     ) {
         let t = &self.0;
-        let (vel, mass, rho, vol, nf) = (&p.vel, &p.mass, &p.rho, &t.vol, p.n_fluid);
-        let (va, rho_a) = (vel[a], rho[a]);
+        let (mass, rho, vol, nf) = (&p.mass, &p.rho, &t.vol, p.n_fluid);
+        let rho_a = rho[a];
         let m_a = if SEVERAL { p.material[a] } else { 0 };
         let k = t.per_material[usize::from(m_a)];
         let w_a = if SEVERAL { vol[a] } else { mass[a] };
         // The rate shares of `a` and `b`.
         let rate = |n: &Neighbour<V>| {
             let b = n.b;
-            let fv = n.f * (va - vel[b]).dot(n.r);
+            let fv = n.f * n.vr;
             if SEVERAL {
                 (rho_a * vol[b] * fv, rho[b] * w_a * fv)
             } else {

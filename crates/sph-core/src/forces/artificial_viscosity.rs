@@ -68,7 +68,7 @@ impl<const SEVERAL: bool> Viscosity<SEVERAL> {
     fn pi<V: Vector>(&self, p: &Particles<V>, a: usize, n: &Neighbour<V>) -> f64 {
         let (t, b) = (&self.0, n.b);
         // Receding pairs (v_ab . r_ab >= 0) give mu = 0, so no branch is needed.
-        let vr = (p.vel[a] - p.vel[b]).dot(n.r).min(0.0);
+        let vr = n.vr.min(0.0);
         let alpha_c = if SEVERAL {
             0.5 * (t.alpha_c[usize::from(p.material[a])] + t.alpha_c[usize::from(p.material[b])])
         } else {
