@@ -85,7 +85,15 @@ pub fn report(sim: &mut AnySimulation, nf: usize, nw: usize) -> String {
             };
             out.push_str(&format!("  {:<24} {:>3}  {who}\n", c.name, c.bytes));
         }
-        out.push_str(&format!("\nbytes per particle: {:.1}\n", s.bytes_per_particle()));
+        let sync = match s.component_writer() {
+            Some(name) => format!("read back at every step ({name} may change them)"),
+            None => format!(
+                "read back only after a re-sort by cell (every {} steps)",
+                sph_core::particles::RESORT_INTERVAL
+            ),
+        };
+        out.push_str(&format!("\ncomponents into the arrays: {sync}\n"));
+        out.push_str(&format!("bytes per particle: {:.1}\n", s.bytes_per_particle()));
         out
     })
 }

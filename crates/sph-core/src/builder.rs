@@ -223,6 +223,7 @@ impl<V: Vector> SimBuilder<V> {
         world.insert_resource(DtStats::default());
         world.insert_resource(StepCap::default());
         world.insert_resource(RunStatus::default());
+        world.insert_resource(crate::particles::ComponentSync::default());
         crate::with_kernel!(config.kernel, K => world.insert_resource(Kernel::<K>::new(config.h, V::DIM)));
         let periodic = config.tank.filter(|t| t.periodic.iter().any(|p| *p));
         if let Some(tank) = periodic {

@@ -4,13 +4,23 @@
 //! Entities are the unit of authoring; the pair loops need contiguous data. At the start of a
 //! step [`gather`] copies every particle's components into [`Particles`] at the index its
 //! [`Slot`] names (fluid first, then walls). All evaluations and integrator stages of the step
-//! work on these arrays in parallel. At the end [`scatter`] copies the state back and rewrites
-//! each [`Slot`] so that the next gather lays the arrays out sorted by grid cell, which keeps
-//! neighbours close in memory. Both are O(N), against the O(N K) pair work.
+//! work on these arrays in parallel. At the end [`scatter`] copies the state back into the
+//! components, so that they hold the state after every step. Every [`RESORT_INTERVAL`] steps
+//! it also rewrites each [`Slot`] so that the next gather lays the arrays out sorted by grid
+//! cell, which keeps neighbours close in memory (particles move a small fraction of a cell
+//! per step, so the order stays close to sorted in between).
+//!
+//! The gather has work only when the components can differ from the arrays: after a re-sort,
+//! after [`Simulation::world_mut`](crate::simulation::Simulation::world_mut) or a restore, and
+//! at every step when some system other than these two may write a particle component,
+//! spawn or despawn entities, or take the whole world ([`ComponentSync`], decided from the
+//! systems' declared access). Otherwise the arrays already hold the state and the gather
+//! returns at once. Both are O(N), against the O(N K) pair work.
 
 use crate::components::*;
 use crate::material::MaterialId;
 use crate::neighbours::NeighbourGrid;
+use crate::simulation::SimClock;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
 
@@ -110,6 +120,38 @@ impl<V: Vector> Particles<V> {
     }
 }
 
+/// Steps between two re-sorts of the arrays by grid cell: the scatter re-sorts after steps
+/// whose number is a multiple of it (and at the initial evaluation), so that a run resumed
+/// from a checkpoint re-sorts when the saved one would have.
+pub const RESORT_INTERVAL: u64 = 16;
+
+/// When the [`gather`] must copy the components into the arrays (see [the module](self)).
+#[derive(Resource, Debug, Clone)]
+pub struct ComponentSync {
+    /// A system other than the gather and the scatter that may write particle components,
+    /// spawn or despawn, or take the whole world (its name): then the gather copies and the
+    /// scatter re-sorts at every step.
+    pub writer: Option<String>,
+    /// Whether the components may differ from the arrays.
+    pub(crate) stale: bool,
+}
+
+impl Default for ComponentSync {
+    fn default() -> Self {
+        ComponentSync {
+            writer: None,
+            stale: true,
+        }
+    }
+}
+
+impl ComponentSync {
+    /// The components may have changed (a user holds the world, or a checkpoint was loaded).
+    pub(crate) fn mark_stale(&mut self) {
+        self.stale = true;
+    }
+}
+
 /// The components a gather reads.
 pub type GatherQuery<'w, 's, V> = Query<
     'w,
@@ -132,7 +174,16 @@ pub type GatherQuery<'w, 's, V> = Query<
 
 /// Copies components into [`Particles`] at their slots. When particles were added or removed
 /// since the last step, slots are reassigned in query order first.
-pub fn gather<V: Vector>(mut parts: ResMut<Particles<V>>, mut q: GatherQuery<V>) {
+pub fn gather<V: Vector>(
+    mut parts: ResMut<Particles<V>>,
+    mut sync: ResMut<ComponentSync>,
+    mut q: GatherQuery<V>,
+) {
+    // With a writer the scatter re-sorts, and so marks the arrays stale, at every step.
+    if !sync.stale {
+        return;
+    }
+    sync.stale = false;
     let p = &mut *parts;
     // One pass in steady state: copy while checking that every particle still has its slot.
     let (len, nf) = (p.len(), p.n_fluid);
@@ -223,14 +274,24 @@ pub type ScatterQuery<'w, 's, V> = Query<
     ),
 >;
 
-/// Copies [`Particles`] back into components and assigns each particle the slot it takes
-/// when the arrays are sorted by grid cell (the cells of the last neighbour search).
+/// Copies [`Particles`] back into components; every [`RESORT_INTERVAL`] steps (every step
+/// when a [`ComponentSync::writer`] exists) also assigns each particle the slot it takes when
+/// the arrays are sorted by grid cell (the cells of the last neighbour search).
 pub fn scatter<V: Vector>(
     mut parts: ResMut<Particles<V>>,
     grid: Res<NeighbourGrid<V>>,
+    clock: Res<SimClock>,
+    mut sync: ResMut<ComponentSync>,
     mut q: ScatterQuery<V>,
 ) {
     let p = &mut *parts;
+    if sync.writer.is_none() && !clock.step.is_multiple_of(RESORT_INTERVAL) {
+        for (_, slot, x, v, rho, pressure, a, drho) in q.iter_mut() {
+            write_back(p, slot.0 as usize, (x, v, rho, pressure, a, drho));
+        }
+        return;
+    }
+    sync.stale = true;
     let n = p.len();
     let mut ranks = std::mem::take(&mut p.ranks);
     ranks.resize(n, 0);
@@ -239,24 +300,45 @@ pub fn scatter<V: Vector>(
         grid.sort_ranks(&p.pos, p.n_fluid..n, &mut p.counts, &mut ranks);
     }
     p.next_entity.resize(n, Entity::PLACEHOLDER);
-    for (e, mut slot, mut x, mut v, mut rho, mut pressure, a, drho) in q.iter_mut() {
+    for (e, mut slot, x, v, rho, pressure, a, drho) in q.iter_mut() {
         let s = slot.0 as usize;
-        x.bypass_change_detection().0 = p.pos[s];
-        v.bypass_change_detection().0 = p.vel[s];
-        rho.bypass_change_detection().0 = p.rho[s];
-        pressure.bypass_change_detection().0 = p.p[s];
-        if let (Some(mut a), true) = (a, s < p.n_fluid) {
-            a.bypass_change_detection().0 = p.acc[s];
-        }
-        if let (Some(mut d), true) = (drho, p.density_rate) {
-            d.bypass_change_detection().0 = p.drho[s];
-        }
+        write_back(p, s, (x, v, rho, pressure, a, drho));
         let r = ranks[s];
         slot.bypass_change_detection().0 = r;
         p.next_entity[r as usize] = e;
     }
     std::mem::swap(&mut p.entity, &mut p.next_entity);
     p.ranks = ranks;
+}
+
+/// The components a scatter writes of one particle.
+type ScatterItem<'a, V> = (
+    Mut<'a, Position<V>>,
+    Mut<'a, Velocity<V>>,
+    Mut<'a, Density>,
+    Mut<'a, Pressure>,
+    Option<Mut<'a, Acceleration<V>>>,
+    Option<Mut<'a, DensityRate>>,
+);
+
+/// Writes the state of slot `s` into one particle's components, without change ticks (they
+/// mirror the arrays; nothing in the workspace watches them).
+#[inline(always)]
+fn write_back<V: Vector>(
+    p: &Particles<V>,
+    s: usize,
+    (mut x, mut v, mut rho, mut pressure, a, drho): ScatterItem<'_, V>,
+) {
+    x.bypass_change_detection().0 = p.pos[s];
+    v.bypass_change_detection().0 = p.vel[s];
+    rho.bypass_change_detection().0 = p.rho[s];
+    pressure.bypass_change_detection().0 = p.p[s];
+    if let (Some(mut a), true) = (a, s < p.n_fluid) {
+        a.bypass_change_detection().0 = p.acc[s];
+    }
+    if let (Some(mut d), true) = (drho, p.density_rate) {
+        d.bypass_change_detection().0 = p.drho[s];
+    }
 }
 
 /// Rebuilds the cell grid on the current positions and zeroes the rate accumulators.

@@ -2,8 +2,10 @@
 
 use crate::builder::ComponentRecord;
 use crate::checkpoint::{Checkpoint, CheckpointError};
+use crate::components::*;
 use crate::diagnostics::{Divergence, RunStatus};
-use crate::particles::{Particles, gather};
+use crate::material::MaterialId;
+use crate::particles::{ComponentSync, Particles, gather};
 use crate::schedule::{Phase, PhaseSchedules, SphSet, StageTimes};
 use crate::timestep::StepCap;
 use crate::vector::Vector;
@@ -61,6 +63,8 @@ pub struct Simulation<V: Vector> {
     stages: usize,
     components: Vec<ComponentRecord>,
     initialized: bool,
+    /// Whether [`ComponentSync::writer`] is up to date with the schedules.
+    writers_known: bool,
     phase_seconds: [f64; 4],
     _v: std::marker::PhantomData<V>,
 }
@@ -80,6 +84,7 @@ impl<V: Vector> Simulation<V> {
             stages,
             components,
             initialized: false,
+            writers_known: false,
             phase_seconds: [0.0; 4],
             _v: Default::default(),
         }
@@ -90,9 +95,77 @@ impl<V: Vector> Simulation<V> {
         &self.world
     }
 
-    /// The world, mutably (custom queries, spawning particles between steps).
+    /// The world, mutably (custom queries, spawning particles between steps). The next step
+    /// reads every particle's components back into the arrays, so changes made here count.
     pub fn world_mut(&mut self) -> &mut World {
+        self.mark_components_changed();
         &mut self.world
+    }
+
+    /// Makes the next step read every particle's components back into the arrays.
+    fn mark_components_changed(&mut self) {
+        if let Some(mut sync) = self.world.get_resource_mut::<ComponentSync>() {
+            sync.mark_stale();
+        }
+    }
+
+    /// The first system, other than the gather and the scatter, that may write a particle
+    /// component, spawn or despawn entities (deferred commands) or take the whole world, by
+    /// its declared access; the gather then reads the components back at every step (see
+    /// [`particles`](crate::particles)).
+    pub fn component_writer(&mut self) -> Option<String> {
+        let w = &self.world;
+        let ids: Vec<_> = [
+            w.component_id::<Position<V>>(),
+            w.component_id::<Velocity<V>>(),
+            w.component_id::<Acceleration<V>>(),
+            w.component_id::<Mass>(),
+            w.component_id::<Density>(),
+            w.component_id::<DensityRate>(),
+            w.component_id::<Pressure>(),
+            w.component_id::<ParticleId>(),
+            w.component_id::<Slot>(),
+            w.component_id::<MaterialId>(),
+            w.component_id::<Fluid>(),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        for phase in Phase::ALL {
+            let schedule = self.schedules.get_mut(phase);
+            schedule
+                .initialize(&mut self.world)
+                .expect("schedule builds");
+            let Ok(systems) = schedule.systems_with_access() else {
+                continue;
+            };
+            for (_, system) in systems {
+                let name = short_type_name(&system.system().name().to_string());
+                if name.starts_with("gather<") || name.starts_with("scatter<") {
+                    continue;
+                }
+                let access = system.access();
+                let set = access.to_filtered_access_set();
+                let combined = set.combined_access();
+                if access.is_exclusive()
+                    || system.system().has_deferred()
+                    || combined.has_write_all()
+                    || ids.iter().any(|&id| combined.has_write(id))
+                {
+                    return Some(name);
+                }
+            }
+        }
+        None
+    }
+
+    /// Brings [`ComponentSync::writer`] up to date with the schedules.
+    fn find_component_writers(&mut self) {
+        if !self.writers_known {
+            self.writers_known = true;
+            let writer = self.component_writer();
+            self.world.resource_mut::<ComponentSync>().writer = writer;
+        }
     }
 
     /// Simulated time (s).
@@ -122,6 +195,7 @@ impl<V: Vector> Simulation<V> {
         systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
     ) {
         self.schedules.add(set, systems);
+        self.writers_known = false;
     }
 
     fn run(&mut self, phase: Phase) {
@@ -155,6 +229,7 @@ impl<V: Vector> Simulation<V> {
             return Ok(());
         }
         self.initialized = true;
+        self.find_component_writers();
         self.world
             .run_system_once(gather::<V>)
             .expect("the gather system is valid");
@@ -168,6 +243,7 @@ impl<V: Vector> Simulation<V> {
     pub fn step(&mut self) -> Result<(), Divergence> {
         self.initialize()?;
         self.status()?;
+        self.find_component_writers();
         self.run(Phase::Begin);
         for stage in 0..self.stages {
             self.world.resource_mut::<SimClock>().stage = stage;
@@ -194,6 +270,7 @@ impl<V: Vector> Simulation<V> {
     /// the next [`Self::step`] continues exactly where the saved run would have.
     pub fn restore(&mut self, checkpoint: &Checkpoint) -> Result<(), CheckpointError> {
         crate::checkpoint::restore(&mut self.world, checkpoint)?;
+        self.mark_components_changed();
         self.initialized = true;
         Ok(())
     }
