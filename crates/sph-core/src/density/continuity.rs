@@ -74,7 +74,6 @@ impl Model for ContinuityDensity {
                 t.0.iter()
                     .zip(&materials)
                     .map(|(t, m)| DiffusionConstants {
-                        rho0: m.rest_density,
                         c0: m.sound_speed,
                         hydro: m.rest_density / t.b,
                         hydrostatic: Hydrostatic::new(m.rest_density, t.gamma),
@@ -84,7 +83,6 @@ impl Model for ContinuityDensity {
             (_, None) => materials
                 .iter()
                 .map(|m| DiffusionConstants {
-                    rho0: m.rest_density,
                     c0: m.sound_speed,
                     hydro: 0.0,
                     hydrostatic: Hydrostatic::new(m.rest_density, 1.0),
@@ -136,13 +134,11 @@ impl Model for ContinuityDensity {
 /// The constants density diffusion needs for one material.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiffusionConstants {
-    /// Rest density `rho0`.
-    pub rho0: f64,
     /// Speed of sound `c0`.
     pub c0: f64,
     /// `rho0 / B` of the Tait equation (0 without it).
     pub hydro: f64,
-    /// The hydrostatic density difference of the Tait equation.
+    /// The hydrostatic density difference of the Tait equation (it holds `rho0`).
     pub hydrostatic: Hydrostatic,
 }
 
