@@ -93,7 +93,11 @@ pub fn report(sim: &mut AnySimulation, nf: usize, nw: usize) -> String {
             ),
         };
         out.push_str(&format!("\ncomponents into the arrays: {sync}\n"));
-        out.push_str(&format!("bytes per particle: {:.1}\n", s.bytes_per_particle()));
+        let (all, comp) = (s.bytes_per_particle(), s.component_bytes_per_particle());
+        out.push_str(&format!(
+            "bytes per particle: {all:.1} ({comp:.1} in components, {:.1} in the arrays)\n",
+            all - comp
+        ));
         out
     })
 }

@@ -3,6 +3,7 @@
 //! counted, or the run stops with a diagnosis (step, time, particle, position).
 
 use crate::builder::SimBuilder;
+use crate::components::{Fluid, Position};
 use crate::diagnostics::{Divergence, RunStatus};
 use crate::neighbours::NeighbourGrid;
 use crate::particles::Particles;
@@ -40,17 +41,17 @@ impl<V: Vector> SimBuilder<V> {
     }
 }
 
-/// Despawns the fluid particles outside the domain (after the scatter; the next gather
-/// re-slots the rest).
+/// Despawns the fluid particles outside the domain, by the positions the scatter has just
+/// written into their components (the next gather re-slots the rest).
 pub fn remove_leaving<V: Vector>(
-    parts: Res<Particles<V>>,
+    fluid: Query<(Entity, &Position<V>), With<Fluid>>,
     grid: Res<NeighbourGrid<V>>,
     mut removed: ResMut<RemovedParticles>,
     mut commands: Commands,
 ) {
-    for i in 0..parts.n_fluid {
-        if !grid.in_domain(parts.pos[i]) {
-            commands.entity(parts.entity[i]).despawn();
+    for (e, x) in &fluid {
+        if !grid.in_domain(x.0) {
+            commands.entity(e).despawn();
             removed.0 += 1;
         }
     }

@@ -49,15 +49,15 @@ pub struct Particles<V: Vector> {
     pub material: Vec<u16>,
     /// Stable particle ids.
     pub id: Vec<u32>,
-    /// The entity of each index.
-    pub entity: Vec<Entity>,
     /// Whether `drho` is in use.
     pub density_rate: bool,
     /// Whether `material` is in use.
     pub several_materials: bool,
     ranks: Vec<u32>,
     counts: Vec<u32>,
-    next_entity: Vec<Entity>,
+    /// One bit per slot: taken by a particle in this gather (checks that slots are a
+    /// permutation).
+    taken: Vec<u64>,
 }
 
 impl<V: Vector> Particles<V> {
@@ -98,8 +98,7 @@ impl<V: Vector> Particles<V> {
                 * 8
             + (self.id.capacity() + self.ranks.capacity()) * 4
             + self.material.capacity() * 2
-            + (self.entity.capacity() + self.next_entity.capacity())
-                * std::mem::size_of::<Entity>();
+            + self.taken.capacity() * 8;
         bytes as f64 / self.len().max(1) as f64
     }
 
@@ -115,7 +114,6 @@ impl<V: Vector> Particles<V> {
         self.material
             .resize(if self.several_materials { n } else { 0 }, 0);
         self.id.resize(n, 0);
-        self.entity.resize(n, Entity::PLACEHOLDER);
         self.ranks.resize(n, 0);
     }
 }
@@ -185,16 +183,23 @@ pub fn gather<V: Vector>(
     }
     sync.stale = false;
     let p = &mut *parts;
-    // One pass in steady state: copy while checking that every particle still has its slot.
+    // One pass in steady state: copy while checking that the slots are still a permutation
+    // of the arrays' indices, fluid first.
     let (len, nf) = (p.len(), p.n_fluid);
+    p.taken.clear();
+    p.taken.resize(len.div_ceil(64), 0);
     let (mut n, mut n_fluid, mut consistent) = (0usize, 0usize, true);
     for item in q.iter() {
         n += 1;
         n_fluid += usize::from(item.11);
         let s = item.1.0 as usize;
-        consistent &= s < len && p.entity[s] == item.0 && (s < nf) == item.11;
         if consistent {
-            copy_in(p, s, item);
+            let bit = 1u64 << (s % 64);
+            consistent = s < len && (s < nf) == item.11 && p.taken[s / 64] & bit == 0;
+            if consistent {
+                p.taken[s / 64] |= bit;
+                copy_in(p, s, item);
+            }
         }
     }
     if consistent && n == len && n_fluid == nf {
@@ -210,7 +215,6 @@ pub fn gather<V: Vector>(
         .collect();
     order.sort_unstable();
     for (s, &(.., e)) in order.iter().enumerate() {
-        p.entity[s] = e;
         q.get_mut(e).expect("the entity was just queried").1.0 = s as u32;
     }
     for item in q.iter() {
@@ -263,7 +267,6 @@ pub type ScatterQuery<'w, 's, V> = Query<
     'w,
     's,
     (
-        Entity,
         &'static mut Slot,
         &'static mut Position<V>,
         &'static mut Velocity<V>,
@@ -286,7 +289,7 @@ pub fn scatter<V: Vector>(
 ) {
     let p = &mut *parts;
     if sync.writer.is_none() && !clock.step.is_multiple_of(RESORT_INTERVAL) {
-        for (_, slot, x, v, rho, pressure, a, drho) in q.iter_mut() {
+        for (slot, x, v, rho, pressure, a, drho) in q.iter_mut() {
             write_back(p, slot.0 as usize, (x, v, rho, pressure, a, drho));
         }
         return;
@@ -299,15 +302,11 @@ pub fn scatter<V: Vector>(
         grid.sort_ranks(&p.pos, 0..p.n_fluid, &mut p.counts, &mut ranks);
         grid.sort_ranks(&p.pos, p.n_fluid..n, &mut p.counts, &mut ranks);
     }
-    p.next_entity.resize(n, Entity::PLACEHOLDER);
-    for (e, mut slot, x, v, rho, pressure, a, drho) in q.iter_mut() {
+    for (mut slot, x, v, rho, pressure, a, drho) in q.iter_mut() {
         let s = slot.0 as usize;
         write_back(p, s, (x, v, rho, pressure, a, drho));
-        let r = ranks[s];
-        slot.bypass_change_detection().0 = r;
-        p.next_entity[r as usize] = e;
+        slot.bypass_change_detection().0 = ranks[s];
     }
-    std::mem::swap(&mut p.entity, &mut p.next_entity);
     p.ranks = ranks;
 }
 

@@ -343,21 +343,25 @@ impl<V: Vector> Simulation<V> {
     }
 
     /// Bytes per particle: the components each kind carries, weighted by the particle
-    /// counts, plus the contiguous arrays.
+    /// counts, plus the contiguous arrays (see [`Self::component_bytes_per_particle`]).
     pub fn bytes_per_particle(&mut self) -> f64 {
+        self.component_bytes_per_particle()
+            + self.world.resource::<Particles<V>>().bytes_per_particle()
+    }
+
+    /// Bytes per particle held in components: the components each kind carries, weighted by
+    /// the particle counts.
+    pub fn component_bytes_per_particle(&self) -> f64 {
         let parts = self.world.resource::<Particles<V>>();
         let (n, nf) = (parts.len().max(1) as f64, parts.n_fluid as f64);
-        let arrays = parts.bytes_per_particle();
-        let comp: f64 = self
-            .components
+        self.components
             .iter()
             .map(|c| {
                 c.bytes as f64
                     * (if c.fluid { nf } else { 0.0 } + if c.wall { n - nf } else { 0.0 })
             })
             .sum::<f64>()
-            / n;
-        comp + arrays
+            / n
     }
 }
 
