@@ -1,7 +1,7 @@
 //! Particle components and the contiguous arrays (`sph_core::particles`): the components hold
 //! the state after every step; the arrays read them back only when something may have changed
 //! them — a system that writes them (found from its declared access), or a caller of
-//! `Simulation::world_mut` — and otherwise only after each re-sort by cell.
+//! `Simulation::world_mut`.
 
 use glam::DVec2;
 use sph_core::components::{Fluid, ParticleId, Position};
@@ -136,7 +136,7 @@ fn changes_made_through_world_mut_between_steps_count() {
 }
 
 #[test]
-fn reading_components_back_at_every_step_changes_results_only_by_round_off() {
+fn reading_components_back_at_every_step_changes_no_result() {
     let mut lazy = dam_break();
     let mut eager = dam_break();
     eager.add_systems(SphSet::Output, touches_nothing);
@@ -145,12 +145,6 @@ fn reading_components_back_at_every_step_changes_results_only_by_round_off() {
         lazy.step().expect("stable");
         eager.step().expect("stable");
     }
-    // The two re-sort at different steps, so their sums over neighbours run in different
-    // orders: equal to round-off, not bit for bit.
-    let (a, b) = (array_positions(&lazy), array_positions(&eager));
-    let worst = a
-        .iter()
-        .map(|(id, x)| (*x - b[id]).length())
-        .fold(0.0, f64::max);
-    assert!(worst < 1e-10, "positions differ by up to {worst} m");
+    // Both re-sort at the same steps; reading back what the scatter wrote changes nothing.
+    assert_eq!(array_positions(&lazy), array_positions(&eager));
 }

@@ -88,11 +88,20 @@ pub fn report(sim: &mut AnySimulation, nf: usize, nw: usize) -> String {
         let sync = match s.component_writer() {
             Some(name) => format!("read back at every step ({name} may change them)"),
             None => format!(
-                "read back only after a re-sort by cell (every {} steps)",
+                "not read back (the arrays hold the state; re-sorted by cell in place every {} steps)",
                 sph_core::particles::RESORT_INTERVAL
             ),
         };
         out.push_str(&format!("\ncomponents into the arrays: {sync}\n"));
+        let columns: Vec<String> = s
+            .array_columns()
+            .iter()
+            .map(|(name, b)| format!("{name} {b:.1}"))
+            .collect();
+        out.push_str(&format!(
+            "arrays (bytes per particle): {}\n",
+            columns.join(", ")
+        ));
         let (all, comp) = (s.bytes_per_particle(), s.component_bytes_per_particle());
         out.push_str(&format!(
             "bytes per particle: {all:.1} ({comp:.1} in components, {:.1} in the arrays)\n",

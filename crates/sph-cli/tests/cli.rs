@@ -396,16 +396,17 @@ fn inspect_shows_only_what_the_scene_needs() {
     };
     let (f, m) = (inspect(&full), inspect(&minimal));
     assert!(
-        f.contains("artificial_viscosity") && f.contains("DensityRate") && f.contains("continuity"),
+        f.contains("artificial_viscosity") && f.contains(" drho ") && f.contains("continuity"),
         "{f}"
     );
     assert!(
-        !m.contains("viscosity") && !m.contains("DensityRate") && m.contains("summation_density"),
+        !m.contains("viscosity") && !m.contains("drho") && m.contains("summation_density"),
         "{m}"
     );
     let bytes = |s: &str| -> f64 {
         s.lines()
             .find_map(|l| l.strip_prefix("bytes per particle: "))
+            .and_then(|rest| rest.split_whitespace().next())
             .unwrap()
             .parse()
             .unwrap()

@@ -240,7 +240,6 @@ impl<V: Vector> SimBuilder<V> {
             record::<Pressure>(true, true),
             record::<ParticleId>(true, true),
             record::<Slot>(true, true),
-            record::<Acceleration<V>>(true, false),
         ];
         if several {
             components.push(record::<MaterialId>(true, false));
@@ -267,12 +266,11 @@ impl<V: Vector> SimBuilder<V> {
         };
         b.persist_component::<Position<V>>()
             .persist_component::<Velocity<V>>()
-            .persist_component::<Acceleration<V>>()
             .persist_component::<Mass>()
             .persist_component::<Density>()
-            .persist_component::<DensityRate>()
             .persist_component::<Pressure>()
             .persist_component::<Slot>()
+            .persist_resource::<Particles<V>>()
             .persist_resource::<SimClock>()
             .persist_resource::<DtStats>()
             .persist_resource::<crate::domain::RemovedParticles>()
@@ -401,11 +399,10 @@ impl<V: Vector> SimBuilder<V> {
         self
     }
 
-    /// Gives every particle a [`DensityRate`] and the arrays a `drho` column.
+    /// Gives the arrays a `drho` column: a density rate for every particle.
     pub fn use_density_rate(&mut self) -> &mut Self {
         self.world.resource_mut::<Particles<V>>().density_rate = true;
-        self.fluid_component(DensityRate(0.0));
-        self.wall_component(DensityRate(0.0))
+        self
     }
 
     /// Number of force evaluations per step the integrator needs.
@@ -549,7 +546,7 @@ impl<V: Vector> SimBuilder<V> {
                 ));
                 id += 1;
                 if is_fluid {
-                    e.insert((Fluid, Acceleration(V::ZERO)));
+                    e.insert(Fluid);
                     if several {
                         e.insert(MaterialId(p.material));
                     }

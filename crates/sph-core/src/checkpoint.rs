@@ -54,7 +54,7 @@ use std::collections::HashMap;
 use std::marker::PhantomData;
 
 /// Version of the checkpoint layout; a checkpoint of another version is refused.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 
 /// What went wrong saving or restoring a checkpoint.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]

@@ -2,9 +2,14 @@
 //!
 //! A particle carries only what the scene's models need: every particle has a
 //! [`Position`], [`Velocity`], [`Mass`], [`Density`], [`Pressure`], a [`ParticleId`] and a
-//! [`Slot`]; fluid particles add [`Acceleration`]; continuity density adds [`DensityRate`].
-//! Models may add their own components through
+//! [`Slot`]. Models may add their own components through
 //! [`SimBuilder::fluid_component`](crate::builder::SimBuilder::fluid_component).
+//!
+//! The rates of the last force evaluation (the accelerations `dv/dt` of fluid particles and,
+//! with continuity density, the density rates `d rho/dt`) are not components: they live in
+//! the contiguous [`Particles`](crate::particles::Particles) arrays (`acc`, `drho`), where the
+//! force and density systems write them, at the index each particle's [`Slot`] names; the
+//! arrays keep them across steps, re-sorts and checkpoints.
 
 use crate::vector::Vector;
 use bevy_ecs::component::Component;
@@ -20,11 +25,6 @@ pub struct Position<V: Vector>(pub V);
 #[serde(bound = "")]
 pub struct Velocity<V: Vector>(pub V);
 
-/// Acceleration `dv/dt` (m/s^2) from the last force evaluation.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(bound = "")]
-pub struct Acceleration<V: Vector>(pub V);
-
 /// Mass `m` (kg in 3D, kg/m in 2D).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Mass(pub f64);
@@ -32,10 +32,6 @@ pub struct Mass(pub f64);
 /// Density `rho` (kg/m^3).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Density(pub f64);
-
-/// Density rate `d rho / dt` of the continuity equation.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct DensityRate(pub f64);
 
 /// Pressure `P` (Pa).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -6,16 +6,20 @@
 //! [`Slot`] names (fluid first, then walls). All evaluations and integrator stages of the step
 //! work on these arrays in parallel. At the end [`scatter`] copies the state back into the
 //! components, so that they hold the state after every step. Every [`RESORT_INTERVAL`] steps
-//! it also rewrites each [`Slot`] so that the next gather lays the arrays out sorted by grid
-//! cell, which keeps neighbours close in memory (particles move a small fraction of a cell
-//! per step, so the order stays close to sorted in between).
+//! it also re-sorts the arrays in place by grid cell and rewrites each [`Slot`] to match,
+//! which keeps neighbours close in memory (particles move a small fraction of a cell per
+//! step, so the order stays close to sorted in between).
 //!
-//! The gather has work only when the components can differ from the arrays: after a re-sort,
-//! after [`Simulation::world_mut`](crate::simulation::Simulation::world_mut) or a restore, and
-//! at every step when some system other than these two may write a particle component,
-//! spawn or despawn entities, or take the whole world ([`ComponentSync`], decided from the
-//! systems' declared access). Otherwise the arrays already hold the state and the gather
-//! returns at once. Both are O(N), against the O(N K) pair work.
+//! The rates of the last evaluation (`acc`, `drho`) live in the arrays only (they are not
+//! components): they move with their particles at a re-sort, when particles come and go, and
+//! are saved in checkpoints by index.
+//!
+//! The gather has work only when the components can differ from the arrays: after
+//! [`Simulation::world_mut`](crate::simulation::Simulation::world_mut) or a restore, and at
+//! every step when some system other than these two may write a particle component, spawn or
+//! despawn entities, or take the whole world ([`ComponentSync`], decided from the systems'
+//! declared access). Otherwise the arrays already hold the state and the gather returns at
+//! once. Both are O(N), against the O(N K) pair work.
 
 use crate::components::*;
 use crate::material::MaterialId;
@@ -89,17 +93,35 @@ impl<V: Vector> Particles<V> {
 
     /// Bytes held by the arrays per particle (capacity, not just length).
     pub fn bytes_per_particle(&self) -> f64 {
-        let v = std::mem::size_of::<V>();
-        let bytes = (self.pos.capacity() + self.vel.capacity() + self.acc.capacity()) * v
-            + (self.mass.capacity()
-                + self.rho.capacity()
-                + self.p.capacity()
-                + self.drho.capacity())
-                * 8
-            + (self.id.capacity() + self.ranks.capacity()) * 4
-            + self.material.capacity() * 2
-            + self.taken.capacity() * 8;
-        bytes as f64 / self.len().max(1) as f64
+        self.columns().iter().map(|(_, b)| b).sum()
+    }
+
+    /// The columns in use and the bytes each holds per particle (capacity, not just length);
+    /// the re-sort's scratch (ranks, counts, the gather's slot bits) as one entry.
+    pub fn columns(&self) -> Vec<(&'static str, f64)> {
+        fn bytes<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let n = self.len().max(1) as f64;
+        let all = [
+            ("pos", bytes(&self.pos)),
+            ("vel", bytes(&self.vel)),
+            ("acc", bytes(&self.acc)),
+            ("mass", bytes(&self.mass)),
+            ("rho", bytes(&self.rho)),
+            ("p", bytes(&self.p)),
+            ("drho", bytes(&self.drho)),
+            ("material", bytes(&self.material)),
+            ("id", bytes(&self.id)),
+            (
+                "re-sort scratch",
+                bytes(&self.ranks) + bytes(&self.counts) + bytes(&self.taken),
+            ),
+        ];
+        all.into_iter()
+            .filter(|(_, b)| *b > 0)
+            .map(|(name, b)| (name, b as f64 / n))
+            .collect()
     }
 
     fn resize(&mut self, n: usize, n_fluid: usize) {
@@ -115,6 +137,55 @@ impl<V: Vector> Particles<V> {
             .resize(if self.several_materials { n } else { 0 }, 0);
         self.id.resize(n, 0);
         self.ranks.resize(n, 0);
+    }
+
+    /// Moves every column's entry `i` to index `rank[i]`, in place: the re-sort's
+    /// permutation, applied cycle by cycle (fluid ranks stay in `0..n_fluid`). Leaves `rank`
+    /// the identity.
+    fn permute(&mut self, rank: &mut [u32]) {
+        for i in 0..rank.len() {
+            loop {
+                let r = rank[i] as usize;
+                if r == i {
+                    break;
+                }
+                self.swap(i, r);
+                rank.swap(i, r);
+            }
+        }
+    }
+
+    /// Swaps particles `i` and `j` (both fluid or both wall) in every column.
+    fn swap(&mut self, i: usize, j: usize) {
+        self.pos.swap(i, j);
+        self.vel.swap(i, j);
+        self.mass.swap(i, j);
+        self.rho.swap(i, j);
+        self.p.swap(i, j);
+        self.id.swap(i, j);
+        if i < self.acc.len() {
+            self.acc.swap(i, j);
+        }
+        if !self.drho.is_empty() {
+            self.drho.swap(i, j);
+        }
+        if !self.material.is_empty() {
+            self.material.swap(i, j);
+        }
+    }
+}
+
+/// The rates (accelerations and density rates) carry across steps: the integrators that
+/// kick with the previous step's rates (leapfrog) and the force time-step limit read them.
+/// They are saved by index; the saved [`Slot`]s give each particle's index.
+impl<V: Vector> crate::checkpoint::PersistResource for Particles<V> {
+    type State = (Vec<V>, Vec<f64>);
+    fn state(&self) -> Self::State {
+        (self.acc.clone(), self.drho.clone())
+    }
+    fn restore(&mut self, (acc, drho): Self::State) {
+        self.acc = acc;
+        self.drho = drho;
     }
 }
 
@@ -163,8 +234,6 @@ pub type GatherQuery<'w, 's, V> = Query<
         &'static Mass,
         &'static Density,
         &'static Pressure,
-        Option<&'static Acceleration<V>>,
-        Option<&'static DensityRate>,
         Option<&'static MaterialId>,
         Has<Fluid>,
     ),
@@ -177,7 +246,7 @@ pub fn gather<V: Vector>(
     mut sync: ResMut<ComponentSync>,
     mut q: GatherQuery<V>,
 ) {
-    // With a writer the scatter re-sorts, and so marks the arrays stale, at every step.
+    // With a writer the scatter marks the arrays stale at every step.
     if !sync.stale {
         return;
     }
@@ -191,11 +260,11 @@ pub fn gather<V: Vector>(
     let (mut n, mut n_fluid, mut consistent) = (0usize, 0usize, true);
     for item in q.iter() {
         n += 1;
-        n_fluid += usize::from(item.11);
+        n_fluid += usize::from(item.9);
         let s = item.1.0 as usize;
         if consistent {
             let bit = 1u64 << (s % 64);
-            consistent = s < len && (s < nf) == item.11 && p.taken[s / 64] & bit == 0;
+            consistent = s < len && (s < nf) == item.9 && p.taken[s / 64] & bit == 0;
             if consistent {
                 p.taken[s / 64] |= bit;
                 copy_in(p, s, item);
@@ -205,7 +274,6 @@ pub fn gather<V: Vector>(
     if consistent && n == len && n_fluid == nf {
         return;
     }
-    p.resize(n, n_fluid);
     // Fluid first, then walls, each in the order of their previous slots (new particles
     // last, by id): an order of the components alone, not of the ECS storage, so a
     // simulation restored from a checkpoint lays its arrays out as the saved one did.
@@ -214,8 +282,22 @@ pub fn gather<V: Vector>(
         .map(|(e, slot, id, .., fluid)| (!fluid, slot.0, id.0, e))
         .collect();
     order.sort_unstable();
-    for (s, &(.., e)) in order.iter().enumerate() {
+    // The rates move with their particles; a particle whose previous slot is not its own
+    // (new, or claimed twice) starts from zero rates.
+    let (acc, drho) = (std::mem::take(&mut p.acc), std::mem::take(&mut p.drho));
+    p.resize(n, n_fluid);
+    let mut previous = None;
+    for (s, &(wall, old, _, e)) in order.iter().enumerate() {
         q.get_mut(e).expect("the entity was just queried").1.0 = s as u32;
+        let o = old as usize;
+        let own = previous != Some((wall, old)) && (wall != (o < acc.len()));
+        previous = Some((wall, old));
+        if own && !wall {
+            p.acc[s] = acc[o];
+        }
+        if own && p.density_rate && o < drho.len() {
+            p.drho[s] = drho[o];
+        }
     }
     for item in q.iter() {
         copy_in(p, item.1.0 as usize, item);
@@ -232,8 +314,6 @@ type GatherItem<'a, V> = (
     &'a Mass,
     &'a Density,
     &'a Pressure,
-    Option<&'a Acceleration<V>>,
-    Option<&'a DensityRate>,
     Option<&'a MaterialId>,
     bool,
 );
@@ -243,7 +323,7 @@ type GatherItem<'a, V> = (
 fn copy_in<V: Vector>(
     p: &mut Particles<V>,
     s: usize,
-    (_, _, id, x, v, m, rho, pressure, a, drho, material, _): GatherItem<'_, V>,
+    (_, _, id, x, v, m, rho, pressure, material, _): GatherItem<'_, V>,
 ) {
     p.id[s] = id.0;
     p.pos[s] = x.0;
@@ -251,12 +331,6 @@ fn copy_in<V: Vector>(
     p.mass[s] = m.0;
     p.rho[s] = rho.0;
     p.p[s] = pressure.0;
-    if let Some(a) = a {
-        p.acc[s] = a.0;
-    }
-    if let (Some(d), true) = (drho, p.density_rate) {
-        p.drho[s] = d.0;
-    }
     if p.several_materials {
         p.material[s] = material.map_or(0, |m| m.0);
     }
@@ -272,14 +346,12 @@ pub type ScatterQuery<'w, 's, V> = Query<
         &'static mut Velocity<V>,
         &'static mut Density,
         &'static mut Pressure,
-        Option<&'static mut Acceleration<V>>,
-        Option<&'static mut DensityRate>,
     ),
 >;
 
-/// Copies [`Particles`] back into components; every [`RESORT_INTERVAL`] steps (every step
-/// when a [`ComponentSync::writer`] exists) also assigns each particle the slot it takes when
-/// the arrays are sorted by grid cell (the cells of the last neighbour search).
+/// Copies [`Particles`] back into components; every [`RESORT_INTERVAL`] steps also sorts the
+/// arrays by grid cell (the cells of the last neighbour search) and gives each particle its
+/// new slot.
 pub fn scatter<V: Vector>(
     mut parts: ResMut<Particles<V>>,
     grid: Res<NeighbourGrid<V>>,
@@ -288,13 +360,14 @@ pub fn scatter<V: Vector>(
     mut q: ScatterQuery<V>,
 ) {
     let p = &mut *parts;
-    if sync.writer.is_none() && !clock.step.is_multiple_of(RESORT_INTERVAL) {
-        for (slot, x, v, rho, pressure, a, drho) in q.iter_mut() {
-            write_back(p, slot.0 as usize, (x, v, rho, pressure, a, drho));
+    // A writer may change the components after this: the next gather reads them back.
+    sync.stale |= sync.writer.is_some();
+    if !clock.step.is_multiple_of(RESORT_INTERVAL) {
+        for (slot, x, v, rho, pressure) in q.iter_mut() {
+            write_back(p, slot.0 as usize, (x, v, rho, pressure));
         }
         return;
     }
-    sync.stale = true;
     let n = p.len();
     let mut ranks = std::mem::take(&mut p.ranks);
     ranks.resize(n, 0);
@@ -302,11 +375,12 @@ pub fn scatter<V: Vector>(
         grid.sort_ranks(&p.pos, 0..p.n_fluid, &mut p.counts, &mut ranks);
         grid.sort_ranks(&p.pos, p.n_fluid..n, &mut p.counts, &mut ranks);
     }
-    for (mut slot, x, v, rho, pressure, a, drho) in q.iter_mut() {
+    for (mut slot, x, v, rho, pressure) in q.iter_mut() {
         let s = slot.0 as usize;
-        write_back(p, s, (x, v, rho, pressure, a, drho));
+        write_back(p, s, (x, v, rho, pressure));
         slot.bypass_change_detection().0 = ranks[s];
     }
+    p.permute(&mut ranks);
     p.ranks = ranks;
 }
 
@@ -316,8 +390,6 @@ type ScatterItem<'a, V> = (
     Mut<'a, Velocity<V>>,
     Mut<'a, Density>,
     Mut<'a, Pressure>,
-    Option<Mut<'a, Acceleration<V>>>,
-    Option<Mut<'a, DensityRate>>,
 );
 
 /// Writes the state of slot `s` into one particle's components, without change ticks (they
@@ -326,18 +398,12 @@ type ScatterItem<'a, V> = (
 fn write_back<V: Vector>(
     p: &Particles<V>,
     s: usize,
-    (mut x, mut v, mut rho, mut pressure, a, drho): ScatterItem<'_, V>,
+    (mut x, mut v, mut rho, mut pressure): ScatterItem<'_, V>,
 ) {
     x.bypass_change_detection().0 = p.pos[s];
     v.bypass_change_detection().0 = p.vel[s];
     rho.bypass_change_detection().0 = p.rho[s];
     pressure.bypass_change_detection().0 = p.p[s];
-    if let (Some(mut a), true) = (a, s < p.n_fluid) {
-        a.bypass_change_detection().0 = p.acc[s];
-    }
-    if let (Some(mut d), true) = (drho, p.density_rate) {
-        d.bypass_change_detection().0 = p.drho[s];
-    }
 }
 
 /// Rebuilds the cell grid on the current positions and zeroes the rate accumulators.
@@ -348,4 +414,45 @@ pub fn build_neighbours<V: Vector>(
     grid.build(&parts.pos);
     parts.acc.iter_mut().for_each(|a| *a = V::ZERO);
     parts.drho.iter_mut().for_each(|d| *d = 0.0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+
+    #[test]
+    fn a_re_sort_moves_every_column_with_its_particle() {
+        let (n, nf) = (10, 6);
+        let mut p = Particles::<DVec2> {
+            density_rate: true,
+            several_materials: true,
+            ..Default::default()
+        };
+        p.resize(n, nf);
+        for i in 0..n {
+            let x = i as f64;
+            (p.pos[i], p.vel[i]) = (DVec2::splat(x), DVec2::splat(-x));
+            (p.mass[i], p.rho[i], p.p[i], p.drho[i]) = (x + 0.1, x + 0.2, x + 0.3, x + 0.4);
+            (p.id[i], p.material[i]) = (100 + i as u32, i as u16);
+            if i < nf {
+                p.acc[i] = DVec2::new(x, 2.0 * x);
+            }
+        }
+        // Fluid ranks within 0..6 (two cycles and a fixed point), walls within 6..10.
+        let rank: [u32; 10] = [2, 0, 1, 3, 5, 4, 9, 6, 7, 8];
+        p.permute(&mut rank.clone());
+        for (i, &r) in rank.iter().enumerate() {
+            let (r, x) = (r as usize, i as f64);
+            assert_eq!((p.pos[r], p.vel[r]), (DVec2::splat(x), DVec2::splat(-x)));
+            assert_eq!((p.mass[r], p.rho[r], p.p[r]), (x + 0.1, x + 0.2, x + 0.3));
+            assert_eq!(
+                (p.drho[r], p.id[r], p.material[r]),
+                (x + 0.4, 100 + i as u32, i as u16)
+            );
+            if i < nf {
+                assert_eq!(p.acc[r], DVec2::new(x, 2.0 * x), "particle {i}");
+            }
+        }
+    }
 }

@@ -118,10 +118,8 @@ impl<V: Vector> Simulation<V> {
         let ids: Vec<_> = [
             w.component_id::<Position<V>>(),
             w.component_id::<Velocity<V>>(),
-            w.component_id::<Acceleration<V>>(),
             w.component_id::<Mass>(),
             w.component_id::<Density>(),
-            w.component_id::<DensityRate>(),
             w.component_id::<Pressure>(),
             w.component_id::<ParticleId>(),
             w.component_id::<Slot>(),
@@ -347,6 +345,12 @@ impl<V: Vector> Simulation<V> {
     pub fn bytes_per_particle(&mut self) -> f64 {
         self.component_bytes_per_particle()
             + self.world.resource::<Particles<V>>().bytes_per_particle()
+    }
+
+    /// The columns of the contiguous arrays and the bytes each holds per particle
+    /// ([`Particles::columns`]).
+    pub fn array_columns(&self) -> Vec<(&'static str, f64)> {
+        self.world.resource::<Particles<V>>().columns()
     }
 
     /// Bytes per particle held in components: the components each kind carries, weighted by
