@@ -68,8 +68,9 @@ pub fn healthy(status: Res<RunStatus>) -> bool {
 
 /// Checks every particle and updates [`Compressibility`]; records the first failing
 /// particle (lowest index, so the report does not depend on the thread count). One parallel
-/// pass: each particle's test is a few comparisons (squared speeds against `c0^2`, densities
-/// against the accepted range times `rho0`), and the message is built only for a failure.
+/// pass over chunks: each particle's test is a few comparisons (squared speeds against
+/// `c0^2`, density ratios against the accepted range), and the message is built only for a
+/// failure.
 pub fn check_divergence<V: Vector>(
     parts: Res<Particles<V>>,
     materials: Res<Materials>,
@@ -105,25 +106,41 @@ pub fn check_divergence<V: Vector>(
         None
     };
     let nf = parts.n_fluid;
-    // Per particle: (|rho/rho0 - 1|, (|v|/c0)^2, whether it fails), fluid only for the first
-    // two; reduced to the largest deviations and the lowest failing index.
-    let (deviation, mach2, found) = (0..parts.len())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|i| {
+    // Per chunk of particles: the largest |rho/rho0 - 1| and (|v|/c0)^2 (fluid only) and
+    // whether any particle fails, in straight loops (no early exit); the failing index is
+    // looked for only in a chunk that has one.
+    const CHUNK: usize = 4096;
+    let scan = |k: usize| -> (f64, f64, Option<usize>) {
+        let range = k * CHUNK..((k + 1) * CHUNK).min(parts.len());
+        let (mut deviation, mut mach2, mut bad) = (0.0f64, 0.0f64, false);
+        for i in range.clone() {
             let m = &materials.0[parts.material_of(i)];
-            let inv_rho0 = 1.0 / m.rest_density;
-            let ratio = parts.rho[i] * inv_rho0;
-            let bad_density = !(lo..=hi).contains(&ratio);
+            let ratio = parts.rho[i] / m.rest_density;
+            bad |= !(lo..=hi).contains(&ratio);
             if i < nf {
                 let v2 = parts.vel[i].length_squared();
                 let c2 = m.sound_speed * m.sound_speed;
-                let bad = bad_density || !parts.pos[i].is_finite() || !v2.is_finite() || v2 > c2;
-                ((ratio - 1.0).abs(), v2 / c2, bad.then_some(i))
-            } else {
-                (0.0, 0.0, bad_density.then_some(i))
+                bad |= !parts.pos[i].is_finite() || !v2.is_finite() || v2 > c2;
+                let (d, q) = ((ratio - 1.0).abs(), v2 / c2);
+                // Plain comparisons: a NaN fails above and is not needed here.
+                if d > deviation {
+                    deviation = d;
+                }
+                if q > mach2 {
+                    mach2 = q;
+                }
             }
-        })
+        }
+        let first = if bad {
+            range.into_iter().find(|&i| check(i).is_some())
+        } else {
+            None
+        };
+        (deviation, mach2, first)
+    };
+    let (deviation, mach2, found) = (0..parts.len().div_ceil(CHUNK))
+        .into_par_iter()
+        .map(scan)
         .reduce(
             || (0.0, 0.0, None),
             |a, b| {
@@ -148,5 +165,70 @@ pub fn check_divergence<V: Vector>(
             value,
             accepted,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::Material;
+    use bevy_ecs::system::RunSystemOnce;
+    use glam::DVec2;
+
+    /// 10,000 fluid particles and 2,000 walls at rest density and rest, `spoil` applied.
+    fn check(spoil: impl Fn(&mut Particles<DVec2>)) -> (Option<Divergence>, Compressibility) {
+        let mut p = Particles::<DVec2>::default();
+        p.n_fluid = 10_000;
+        p.pos = vec![DVec2::ONE; 12_000];
+        p.vel = vec![DVec2::ZERO; 12_000];
+        p.rho = vec![1000.0; 12_000];
+        p.id = (0..12_000).collect();
+        p.vel[17] = DVec2::new(0.5, 0.0);
+        p.rho[23] = 1010.0;
+        spoil(&mut p);
+        let mut world = World::new();
+        world.insert_resource(p);
+        world.insert_resource(Materials(vec![Material::new(1000.0, 10.0)]));
+        world.insert_resource(SimClock::default());
+        world.insert_resource(RunStatus::default());
+        world.insert_resource(Compressibility::default());
+        world
+            .run_system_once(check_divergence::<DVec2>)
+            .expect("the check runs");
+        let status = world.resource::<RunStatus>().diverged.clone();
+        (status, *world.resource::<Compressibility>())
+    }
+
+    #[test]
+    fn the_largest_deviations_are_recorded_and_a_sound_state_passes() {
+        let (status, stats) = check(|_| {});
+        assert!(status.is_none(), "{status:?}");
+        assert!((stats.max_density_deviation - 0.01).abs() < 1e-12);
+        assert!((stats.max_mach - 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_lowest_failing_particle_is_reported_with_its_quantity() {
+        let (status, _) = check(|p| {
+            p.vel[9_000] = DVec2::new(11.0, 0.0);
+            p.rho[5_000] = 2500.0;
+            p.rho[11_000] = 400.0;
+        });
+        let d = status.expect("diverged");
+        assert_eq!((d.particle, d.quantity), (5_000, "density ratio rho/rho0"));
+        let (status, _) = check(|p| {
+            p.vel[9_000] = DVec2::new(11.0, 0.0);
+            p.pos[9_500] = DVec2::new(f64::NAN, 0.0);
+        });
+        let d = status.expect("diverged");
+        assert_eq!(
+            (d.particle, d.quantity, d.kind),
+            (9_000, "speed |v|", "fluid")
+        );
+        let (status, _) = check(|p| p.rho[11_000] = 400.0);
+        let d = status.expect("diverged");
+        assert_eq!((d.particle, d.kind), (11_000, "wall"));
+        let (status, _) = check(|p| p.pos[4_100] = DVec2::new(f64::NAN, 0.0));
+        assert_eq!(status.expect("diverged").quantity, "position");
     }
 }
