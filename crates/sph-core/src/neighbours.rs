@@ -35,7 +35,6 @@ pub struct NeighbourGrid<V: Vector> {
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
-    fill: Vec<u32>,
     /// The most particles in one cell.
     max_in_cell: u32,
     radius: f64,
@@ -60,7 +59,6 @@ impl<V: Vector> NeighbourGrid<V> {
             cell_start: Vec::new(),
             sorted: Vec::new(),
             cell_of: Vec::new(),
-            fill: Vec::new(),
             max_in_cell: 0,
             radius,
             domain,
@@ -189,22 +187,25 @@ impl<V: Vector> NeighbourGrid<V> {
             .with_min_len(4096)
             .for_each(|(c, x)| *c = this.cell_index(this.cell_coords(*x)) as u32);
         self.cell_of = cell_of;
+        // Counting sort in place: counts, then their running sum (each cell's end), then a
+        // fill from the back that moves each cell's end down to its start and lists its
+        // particles in increasing index order.
         for &c in &self.cell_of {
-            self.cell_start[c as usize + 1] += 1;
+            self.cell_start[c as usize] += 1;
         }
-        self.max_in_cell = 0;
-        for c in 0..n_cells {
-            self.max_in_cell = self.max_in_cell.max(self.cell_start[c + 1]);
-            self.cell_start[c + 1] += self.cell_start[c];
+        let (mut max, mut end) = (0, 0);
+        for start in &mut self.cell_start[..n_cells] {
+            max = max.max(*start);
+            end += *start;
+            *start = end;
         }
+        self.max_in_cell = max;
+        self.cell_start[n_cells] = n as u32;
         self.sorted.resize(n, 0);
-        // Fill from the back so that each cell lists its particles in increasing index order.
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.cell_start[1..]);
         for i in (0..n).rev() {
             let c = self.cell_of[i] as usize;
-            self.fill[c] -= 1;
-            self.sorted[self.fill[c] as usize] = i as u32;
+            self.cell_start[c] -= 1;
+            self.sorted[self.cell_start[c] as usize] = i as u32;
         }
     }
 
