@@ -218,8 +218,9 @@ impl<V: Vector> NeighbourGrid<V> {
                 f.floor().rem_euclid(self.dims[a] as f64) as usize % self.dims[a]
             } else {
                 // Truncation is the floor for `f >= 0` (and a NaN gives 0); no `floor` call,
-                // which the baseline x86-64 target makes a library function.
-                (f.max(0.0) as usize).min(self.dims[a] - 1)
+                // which the baseline x86-64 target makes a library function. The signed
+                // conversion is a single instruction there; the unsigned one is not.
+                (f.max(0.0) as i64 as usize).min(self.dims[a] - 1)
             };
         }
         c
