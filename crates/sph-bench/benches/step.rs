@@ -30,11 +30,11 @@ fn group<'a>(
     g
 }
 
-/// `b.iter(f)` with each call on a worker of the thread pool, as `sph run` steps: the
-/// parallel loops then start on the worker's own queue (from outside, each would pass
-/// through rayon's global queue).
+/// `b.iter(f)` with each call on a worker of the thread pool while the other workers poll
+/// for work, as `Simulation::step` runs (see `sph_core::workers`): the framework and the
+/// reference are timed alike.
 fn on_pool<R: Send>(b: &mut criterion::Bencher, mut f: impl FnMut() -> R + Send) {
-    b.iter(|| rayon::scope(|_| f()))
+    b.iter(|| sph_core::workers::with_workers_awake(&mut f))
 }
 
 /// A term that adds nothing and is not symmetric: with it, the pass has every particle sum

@@ -35,6 +35,7 @@ pub mod shifting;
 pub mod simulation;
 pub mod timestep;
 pub mod vector;
+pub mod workers;
 
 /// The names most models and users need.
 pub mod prelude {

@@ -242,6 +242,12 @@ impl<V: Vector> Simulation<V> {
         self.initialize()?;
         self.status()?;
         self.find_component_writers();
+        crate::workers::with_workers_awake(|| self.run_step());
+        self.status()
+    }
+
+    /// The phases of one step.
+    fn run_step(&mut self) {
         self.run(Phase::Begin);
         for stage in 0..self.stages {
             self.world.resource_mut::<SimClock>().stage = stage;
@@ -256,7 +262,6 @@ impl<V: Vector> Simulation<V> {
             clock.stage = 0;
         }
         self.run(Phase::End);
-        self.status()
     }
 
     /// The state carried to the next step (see [`checkpoint`](crate::checkpoint)).
