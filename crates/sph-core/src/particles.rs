@@ -282,8 +282,8 @@ pub fn gather<V: Vector>(
         .map(|(e, slot, id, .., fluid)| (!fluid, slot.0, id.0, e))
         .collect();
     order.sort_unstable();
-    // The rates move with their particles; a particle whose previous slot is not its own
-    // (new, or claimed twice) starts from zero rates.
+    // The rates move with their particles. A new particle (no valid previous slot) starts
+    // from zero rates; of two particles claiming one slot, the first in this order keeps them.
     let (acc, drho) = (std::mem::take(&mut p.acc), std::mem::take(&mut p.drho));
     p.resize(n, n_fluid);
     let mut previous = None;

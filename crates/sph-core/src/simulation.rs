@@ -347,7 +347,7 @@ impl<V: Vector> Simulation<V> {
 
     /// Bytes per particle: the components each kind carries, weighted by the particle
     /// counts, plus the contiguous arrays (see [`Self::component_bytes_per_particle`]).
-    pub fn bytes_per_particle(&mut self) -> f64 {
+    pub fn bytes_per_particle(&self) -> f64 {
         self.component_bytes_per_particle()
             + self.world.resource::<Particles<V>>().bytes_per_particle()
     }
