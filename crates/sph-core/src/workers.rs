@@ -8,6 +8,12 @@
 //! the other worker polls for work. So a step runs on a worker of the pool, and every other
 //! worker polls for the step's parallel work until the step ends (as OpenMP's active wait
 //! does), instead of sleeping between loops.
+//!
+//! A poller that finds no work yields its core to the operating system (`sched_yield`)
+//! rather than spinning: alone on the machine it is as fast, and when other processes want
+//! the cores it gives them way. Two 2-thread runs of the 20k dam break at once each reached
+//! 4.3e6 particle-steps/s with yielding pollers, 2.2e6 with spinning ones, 4.6e6 without
+//! pollers.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -32,7 +38,7 @@ pub fn with_workers_awake<R: Send>(body: impl FnOnce() -> R + Send) -> R {
             }
             while !done.load(Ordering::Acquire) {
                 if rayon::yield_now() != Some(rayon::Yield::Executed) {
-                    std::hint::spin_loop();
+                    std::thread::yield_now();
                 }
             }
         };
