@@ -305,9 +305,14 @@ impl<V: Vector> Block<V> {
     }
 
     /// [`Self::scan`] into a buffer with room for every candidate of `run` after `count`:
-    /// each candidate is written, and kept by advancing the count (no branch).
+    /// each candidate is written, and kept by advancing the count (no branch). `LIMIT`:
+    /// whether `bmax` can exclude a candidate (it is `usize::MAX` for fluid particles).
+    ///
+    /// # Safety
+    /// Every index in `run` must be below `pos.len()` (true of the runs of a grid built over
+    /// `pos`), and `self.nbrs` must hold at least `*count + run.len()` entries.
     #[inline(always)]
-    fn scan_into(
+    unsafe fn scan_into<const LIMIT: bool>(
         &mut self,
         count: &mut usize,
         pos: &[V],
@@ -320,12 +325,20 @@ impl<V: Vector> Block<V> {
         let mut k = 0;
         for &b in run {
             let b = b as usize;
-            let r = xa - pos[b];
+            // SAFETY: `b < pos.len()` by the caller's guarantee.
+            let r = xa - unsafe { *pos.get_unchecked(b) };
             let r2 = r.length_squared();
             // `f`, `inv_r2` and `vr` are left to `Neighbour::complete`.
-            let n = &mut nbrs[k];
+            // SAFETY: `k` counts kept candidates of those seen before this one, so
+            // `k < run.len() = nbrs.len()`.
+            let n = unsafe { nbrs.get_unchecked_mut(k) };
             (n.b, n.r, n.r2) = (b, r, r2);
-            k += usize::from((r2 < r2max) & (b < bmax));
+            let keep = if LIMIT {
+                (r2 < r2max) & (b < bmax)
+            } else {
+                r2 < r2max
+            };
+            k += usize::from(keep);
         }
         *count += k;
     }
@@ -394,6 +407,12 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
     let n = parts.len();
     let p = &*parts;
     let list = &terms.passes[PASS];
+    // The grid indexes these particles (the scan below relies on it).
+    assert_eq!(
+        grid.particle_count(),
+        n,
+        "the neighbour grid was built over another set of particles"
+    );
     let r2max = grid.radius() * grid.radius();
     let eta2 = 0.01 * kernel.h() * kernel.h();
     terms.sums.clear();
@@ -433,7 +452,18 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                     grid.for_each_forward(s, |a, runs| {
                         let mut count = 0;
                         let ab = (a, bmax(a));
-                        runs.for_each(|run| block.scan_into(&mut count, &p.pos, ab, run, r2max));
+                        // SAFETY: the runs index the grid's particles, which are those of
+                        // `p.pos` (checked above), and `block.nbrs` has room for every
+                        // candidate.
+                        if ab.1 == usize::MAX {
+                            runs.for_each(|run| unsafe {
+                                block.scan_into::<false>(&mut count, &p.pos, ab, run, r2max)
+                            });
+                        } else {
+                            runs.for_each(|run| unsafe {
+                                block.scan_into::<true>(&mut count, &p.pos, ab, run, r2max)
+                            });
+                        }
                         let nbrs = &mut block.nbrs[..count];
                         let reaction = &mut block.reaction[..count];
                         for (n, r) in nbrs.iter_mut().zip(reaction.iter_mut()) {

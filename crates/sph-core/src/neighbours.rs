@@ -298,6 +298,11 @@ impl<V: Vector> NeighbourGrid<V> {
         Some(self.dims[axis].div_ceil(self.reach[axis]))
     }
 
+    /// The number of particles the grid was built over (its indices run below it).
+    pub fn particle_count(&self) -> usize {
+        self.sorted.len()
+    }
+
     /// An upper bound on the candidates of any particle: the cells of a stencil times the
     /// most particles in one cell.
     pub fn max_candidates(&self) -> usize {
