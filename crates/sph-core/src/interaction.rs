@@ -213,7 +213,7 @@ pub struct PairTerms<V: Vector> {
     passes: [Vec<Box<dyn PairTerm<V>>>; 2],
     /// Work buffers: one per block of particles, or one per stripe; never shrinks.
     blocks: Vec<Block<V>>,
-    /// The sums of every particle.
+    /// The sums of every particle; zero between passes.
     sums: Vec<PairSum<V>>,
     /// Whether the last sweep of each pass visited each pair once.
     once: [bool; 2],
@@ -415,7 +415,8 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
     );
     let r2max = grid.radius() * grid.radius();
     let eta2 = 0.01 * kernel.h() * kernel.h();
-    terms.sums.clear();
+    // Zero between passes (the adds at the end reset them); only new particles' sums are
+    // written here.
     terms.sums.resize(n, PairSum::default());
     // Walls see only fluid neighbours when no term needs a wall-wall pair.
     let wall_pairs = list.iter().any(|t| t.wall_pairs());
@@ -508,18 +509,41 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                 }
             });
     }
-    // The sums of fluid and wall particles; the acceleration array holds the fluid only
-    // (zip stops with it).
-    let p = &mut *parts;
-    let sums = &terms.sums;
-    p.acc
-        .par_iter_mut()
-        .zip(sums.par_iter())
-        .with_min_len(4096)
-        .for_each(|(a, s)| *a += s.acc);
-    p.drho
-        .par_iter_mut()
-        .zip(sums.par_iter())
-        .with_min_len(4096)
-        .for_each(|(d, s)| *d += s.drho);
+    add_sums(&mut parts, &mut terms.sums);
+}
+
+/// Adds the sums of a pass to the accelerations (fluid only: the array holds no walls) and
+/// density rates (when in use), and zeroes them for the next pass, in one parallel sweep.
+fn add_sums<V: Vector>(p: &mut Particles<V>, sums: &mut [PairSum<V>]) {
+    const MIN_LEN: usize = 4096;
+    let (fluid, walls) = sums.split_at_mut(p.acc.len());
+    let take = |s: &mut PairSum<V>| std::mem::take(s);
+    if p.drho.is_empty() {
+        (fluid.par_iter_mut(), p.acc.par_iter_mut())
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .for_each(|(s, a)| *a += take(s).acc);
+        walls
+            .par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .for_each(|s| *s = PairSum::default());
+    } else {
+        let (fluid_drho, wall_drho) = p.drho.split_at_mut(p.acc.len());
+        (
+            fluid.par_iter_mut(),
+            p.acc.par_iter_mut(),
+            fluid_drho.par_iter_mut(),
+        )
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .for_each(|(s, a, d)| {
+                let s = take(s);
+                *a += s.acc;
+                *d += s.drho;
+            });
+        (walls.par_iter_mut(), wall_drho.par_iter_mut())
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .for_each(|(s, d)| *d += take(s).drho);
+    }
 }

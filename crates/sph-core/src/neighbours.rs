@@ -112,15 +112,10 @@ impl<V: Vector> NeighbourGrid<V> {
     /// Rebuilds the grid for `pos`. Allocates only when the particle or cell count grows.
     pub fn build(&mut self, pos: &[V]) {
         let n = pos.len();
-        let (mut lo, mut hi) = bounding_box(pos);
-        self.outside = 0;
+        let (mut lo, mut hi, outside) = self.bounds(pos);
+        self.outside = outside;
         let per = self.periodicity;
         if let Some((dmin, dmax)) = self.domain {
-            self.outside = pos
-                .par_iter()
-                .with_min_len(4096)
-                .filter(|x| !self.in_domain(**x))
-                .count();
             lo = lo.max(dmin);
             hi = hi.min(dmax);
             // No particle inside the domain along an axis: one layer of cells there.
@@ -207,6 +202,25 @@ impl<V: Vector> NeighbourGrid<V> {
             self.cell_start[c] -= 1;
             self.sorted[self.cell_start[c] as usize] = i as u32;
         }
+    }
+
+    /// The bounding box of `pos` and the number of positions outside the nominal domain, in
+    /// one parallel pass (a point at the origin when `pos` is empty).
+    fn bounds(&self, pos: &[V]) -> (V, V, usize) {
+        let Some(&first) = pos.first() else {
+            return (V::ZERO, V::ZERO, 0);
+        };
+        let start = || (first, first, 0);
+        pos.par_iter()
+            .with_min_len(4096)
+            .fold(start, |(lo, hi, out), x| {
+                (
+                    lo.min(*x),
+                    hi.max(*x),
+                    out + usize::from(!self.in_domain(*x)),
+                )
+            })
+            .reduce(start, |a, b| (a.0.min(b.0), a.1.max(b.1), a.2 + b.2))
     }
 
     #[inline(always)]
@@ -634,17 +648,6 @@ pub fn wrap_periodic<V: Vector>(mut parts: ResMut<Particles<V>>, grid: Res<Neigh
         .par_iter_mut()
         .with_min_len(1024)
         .for_each(|x| *x = per.wrap(*x));
-}
-
-/// Component-wise bounding box of `pos` (a unit box at the origin when empty).
-pub fn bounding_box<V: Vector>(pos: &[V]) -> (V, V) {
-    if pos.is_empty() {
-        return (V::ZERO, V::ZERO);
-    }
-    pos.par_iter()
-        .with_min_len(4096)
-        .fold(|| (pos[0], pos[0]), |(lo, hi), x| (lo.min(*x), hi.max(*x)))
-        .reduce(|| (pos[0], pos[0]), |a, b| (a.0.min(b.0), a.1.max(b.1)))
 }
 
 /// The candidates after one particle in the grid's cell order (see

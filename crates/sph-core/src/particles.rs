@@ -27,6 +27,7 @@ use crate::neighbours::NeighbourGrid;
 use crate::simulation::SimClock;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
+use rayon::prelude::*;
 
 /// The particle state of the current step in contiguous arrays: fluid particles at
 /// `0..n_fluid`, walls at `n_fluid..len()`.
@@ -412,8 +413,15 @@ pub fn build_neighbours<V: Vector>(
     mut grid: ResMut<NeighbourGrid<V>>,
 ) {
     grid.build(&parts.pos);
-    parts.acc.iter_mut().for_each(|a| *a = V::ZERO);
-    parts.drho.iter_mut().for_each(|d| *d = 0.0);
+    let p = &mut *parts;
+    p.acc
+        .par_iter_mut()
+        .with_min_len(4096)
+        .for_each(|a| *a = V::ZERO);
+    p.drho
+        .par_iter_mut()
+        .with_min_len(4096)
+        .for_each(|d| *d = 0.0);
 }
 
 #[cfg(test)]

@@ -95,6 +95,7 @@ pub fn acoustic_limit<V: Vector>(
 ) {
     let v2 = parts.vel[..parts.n_fluid]
         .par_iter()
+        .with_min_len(1024)
         .map(|v| v.length_squared())
         .reduce(|| 0.0, f64::max);
     limits.push("acoustic", props.h / (props.max_sound_speed + v2.sqrt()));
@@ -109,6 +110,7 @@ pub fn force_limit<V: Vector>(
     let a2 = parts
         .acc
         .par_iter()
+        .with_min_len(1024)
         .map(|a| a.length_squared())
         .reduce(|| 0.0, f64::max);
     if a2 > 0.0 {

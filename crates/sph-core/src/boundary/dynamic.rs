@@ -188,6 +188,7 @@ pub fn wall_density_floor<V: Vector>(mut parts: ResMut<Particles<V>>, props: Res
     let rho0 = props.rest_density;
     parts.rho[nf..]
         .par_iter_mut()
+        .with_min_len(1024)
         .for_each(|r| *r = r.max(rho0));
 }
 

@@ -43,5 +43,6 @@ pub fn euler_update<V: Vector>(mut parts: ResMut<Particles<V>>, clock: Res<SimCl
     p.rho
         .par_iter_mut()
         .zip(p.drho.par_iter())
+        .with_min_len(1024)
         .for_each(|(r, d)| *r += d * dt);
 }

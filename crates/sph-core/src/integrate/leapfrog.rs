@@ -61,6 +61,7 @@ pub fn kick_drift<V: Vector>(
         .rho_half
         .par_iter_mut()
         .zip(p.rho.par_iter_mut().zip(p.drho.par_iter()))
+        .with_min_len(1024)
         .for_each(|(rh, (r, d))| {
             *rh = *r + half * d;
             *r = *rh + half * d;
@@ -84,5 +85,6 @@ pub fn kick<V: Vector>(
     p.rho
         .par_iter_mut()
         .zip(state.rho_half.par_iter().zip(p.drho.par_iter()))
+        .with_min_len(1024)
         .for_each(|(r, (rh, d))| *r = rh + half * d);
 }

@@ -82,6 +82,7 @@ pub fn symplectic_update<V: Vector>(
         p.rho
             .par_iter_mut()
             .zip(p.drho.par_iter())
+            .with_min_len(1024)
             .for_each(|(r, d)| *r += d * half);
     } else {
         p.pos[..nf]
@@ -97,6 +98,7 @@ pub fn symplectic_update<V: Vector>(
         p.rho
             .par_iter_mut()
             .zip(p.drho.par_iter().zip(s.rho.par_iter()))
+            .with_min_len(1024)
             .for_each(|(r, (d, r0))| {
                 let eps = -d / *r * dt;
                 *r = r0 * (2.0 - eps) / (2.0 + eps);
