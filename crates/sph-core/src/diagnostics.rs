@@ -86,7 +86,8 @@ pub fn check_divergence<V: Vector>(
     let check = |i: usize| -> Option<(&'static str, f64, String)> {
         let material = &materials.0[parts.material_of(i)];
         let (c0, rho0) = (material.sound_speed, material.rest_density);
-        let ratio = parts.rho[i] * (1.0 / rho0);
+        // As the scan below computes it, so that a failure it finds is found here.
+        let ratio = parts.rho[i] / rho0;
         if i < parts.n_fluid {
             if !parts.pos[i].is_finite() {
                 return Some(("position", f64::NAN, "finite".into()));
