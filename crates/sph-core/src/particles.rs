@@ -353,6 +353,10 @@ pub type ScatterQuery<'w, 's, V> = Query<
 /// Copies [`Particles`] back into components; every [`RESORT_INTERVAL`] steps also sorts the
 /// arrays by grid cell (the cells of the last neighbour search) and gives each particle its
 /// new slot.
+///
+/// The components are reached table by table as slices (bevy's contiguous iteration), so
+/// the copy runs on every thread. Change ticks are not set: the components mirror the
+/// arrays, and nothing in the workspace watches them.
 pub fn scatter<V: Vector>(
     mut parts: ResMut<Particles<V>>,
     grid: Res<NeighbourGrid<V>>,
@@ -363,48 +367,49 @@ pub fn scatter<V: Vector>(
     let p = &mut *parts;
     // A writer may change the components after this: the next gather reads them back.
     sync.stale |= sync.writer.is_some();
-    if !clock.step.is_multiple_of(RESORT_INTERVAL) {
-        for (slot, x, v, rho, pressure) in q.iter_mut() {
-            write_back(p, slot.0 as usize, (x, v, rho, pressure));
-        }
-        return;
-    }
-    let n = p.len();
+    let resort = clock.step.is_multiple_of(RESORT_INTERVAL);
     let mut ranks = std::mem::take(&mut p.ranks);
-    ranks.resize(n, 0);
-    if !grid.ranks_by_cell(p.n_fluid, &mut ranks) {
-        grid.sort_ranks(&p.pos, 0..p.n_fluid, &mut p.counts, &mut ranks);
-        grid.sort_ranks(&p.pos, p.n_fluid..n, &mut p.counts, &mut ranks);
+    if resort {
+        let n = p.len();
+        ranks.resize(n, 0);
+        if !grid.ranks_by_cell(p.n_fluid, &mut ranks) {
+            grid.sort_ranks(&p.pos, 0..p.n_fluid, &mut p.counts, &mut ranks);
+            grid.sort_ranks(&p.pos, p.n_fluid..n, &mut p.counts, &mut ranks);
+        }
     }
-    for (mut slot, x, v, rho, pressure) in q.iter_mut() {
-        let s = slot.0 as usize;
-        write_back(p, s, (x, v, rho, pressure));
-        slot.bypass_change_detection().0 = ranks[s];
+    let (arrays, new_slot) = (&*p, resort.then_some(&ranks[..]));
+    let tables = q
+        .contiguous_iter_mut()
+        .expect("particle components are stored in tables");
+    // Chunks of plain loops (a zip of five parallel iterators costs twice the instructions).
+    const CHUNK: usize = 2048;
+    for (mut slot, mut x, mut v, mut rho, mut pressure) in tables {
+        (
+            slot.bypass_change_detection().par_chunks_mut(CHUNK),
+            x.bypass_change_detection().par_chunks_mut(CHUNK),
+            v.bypass_change_detection().par_chunks_mut(CHUNK),
+            rho.bypass_change_detection().par_chunks_mut(CHUNK),
+            pressure.bypass_change_detection().par_chunks_mut(CHUNK),
+        )
+            .into_par_iter()
+            .for_each(|(slot, x, v, rho, pressure)| {
+                let components = x.iter_mut().zip(v).zip(rho).zip(pressure);
+                for (slot, (((x, v), rho), pressure)) in slot.iter_mut().zip(components) {
+                    let s = slot.0 as usize;
+                    x.0 = arrays.pos[s];
+                    v.0 = arrays.vel[s];
+                    rho.0 = arrays.rho[s];
+                    pressure.0 = arrays.p[s];
+                    if let Some(rank) = new_slot {
+                        slot.0 = rank[s];
+                    }
+                }
+            });
     }
-    p.permute(&mut ranks);
+    if resort {
+        p.permute(&mut ranks);
+    }
     p.ranks = ranks;
-}
-
-/// The components a scatter writes of one particle.
-type ScatterItem<'a, V> = (
-    Mut<'a, Position<V>>,
-    Mut<'a, Velocity<V>>,
-    Mut<'a, Density>,
-    Mut<'a, Pressure>,
-);
-
-/// Writes the state of slot `s` into one particle's components, without change ticks (they
-/// mirror the arrays; nothing in the workspace watches them).
-#[inline(always)]
-fn write_back<V: Vector>(
-    p: &Particles<V>,
-    s: usize,
-    (mut x, mut v, mut rho, mut pressure): ScatterItem<'_, V>,
-) {
-    x.bypass_change_detection().0 = p.pos[s];
-    v.bypass_change_detection().0 = p.vel[s];
-    rho.bypass_change_detection().0 = p.rho[s];
-    pressure.bypass_change_detection().0 = p.p[s];
 }
 
 /// Rebuilds the cell grid on the current positions and zeroes the rate accumulators.
