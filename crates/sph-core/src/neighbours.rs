@@ -35,8 +35,6 @@ pub struct NeighbourGrid<V: Vector> {
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
-    /// Work space of the parallel counting sort.
-    sort: SortSpace,
     /// The most particles in one cell.
     max_in_cell: u32,
     radius: f64,
@@ -47,160 +45,6 @@ pub struct NeighbourGrid<V: Vector> {
 /// Most cells a grid may have per particle before its cells are enlarged.
 const MAX_CELLS_PER_PARTICLE: usize = 8;
 const MIN_CELL_CAP: usize = 4096;
-/// Fewest particles per chunk of the parallel counting sort; fewer in all, and one thread
-/// sorts them.
-const MIN_SORT_CHUNK: usize = 8192;
-/// Blocks of cells per chunk in the parallel prefix sum of the counting sort.
-const SORT_BLOCKS: usize = 4;
-
-/// Work space of [`parallel_counting_sort`], kept from build to build.
-#[derive(Debug, Clone, Default)]
-struct SortSpace {
-    /// Per chunk of particles, the count of each cell, then where its next particle goes.
-    counts: Vec<u32>,
-    /// The particles of each block of cells, then the first place of the block.
-    blocks: Vec<u32>,
-}
-
-/// Sorts the particle indices by cell (`cell_of[i]`, below `cell_start.len() - 1`) into
-/// `sorted`, stable in index, and sets `cell_start[c]` to the first place of cell `c`
-/// (`cell_start[n_cells] = n`); returns the most particles in one cell. One thread: counts,
-/// their running sum (each cell's end), then a fill from the back that moves each cell's end
-/// down to its start.
-fn counting_sort(cell_of: &[u32], cell_start: &mut [u32], sorted: &mut [u32]) -> u32 {
-    let n_cells = cell_start.len() - 1;
-    cell_start.fill(0);
-    for &c in cell_of {
-        cell_start[c as usize] += 1;
-    }
-    let (mut max, mut end) = (0, 0);
-    for start in &mut cell_start[..n_cells] {
-        max = max.max(*start);
-        end += *start;
-        *start = end;
-    }
-    cell_start[n_cells] = cell_of.len() as u32;
-    for (i, &c) in cell_of.iter().enumerate().rev() {
-        let c = c as usize;
-        cell_start[c] -= 1;
-        sorted[cell_start[c] as usize] = i as u32;
-    }
-    max
-}
-
-/// [`counting_sort`] on `space.counts.len() / n_cells` threads, with the same result: each
-/// chunk of consecutive particles counts its cells, the counts of all chunks are summed per
-/// cell and prefix-summed over blocks of cells in parallel, each chunk's places in a cell
-/// follow those of the chunks before it, and the chunks then fill `sorted` at once, each in
-/// increasing index order (so the sort stays stable).
-fn parallel_counting_sort(
-    cell_of: &[u32],
-    cell_start: &mut [u32],
-    sorted: &mut [u32],
-    space: &mut SortSpace,
-) -> u32 {
-    let (n, n_cells) = (cell_of.len(), cell_start.len() - 1);
-    let chunks = space.counts.len() / n_cells;
-    let per_chunk = n.div_ceil(chunks);
-    // The particles of chunk t (empty for the last chunks when there are fewer particles
-    // than chunks).
-    let chunk = |t: usize| &cell_of[(t * per_chunk).min(n)..((t + 1) * per_chunk).min(n)];
-    let block = n_cells.div_ceil(space.blocks.len());
-    let counts = &mut space.counts;
-    counts
-        .par_chunks_mut(n_cells)
-        .enumerate()
-        .for_each(|(t, count)| {
-            let cells = chunk(t);
-            count.fill(0);
-            for &c in cells {
-                count[c as usize] += 1;
-            }
-        });
-    // Each cell's particles in all chunks, and each block's.
-    let counted = &*counts;
-    let max = cell_start[..n_cells]
-        .par_chunks_mut(block)
-        .zip(space.blocks.par_iter_mut())
-        .enumerate()
-        .map(|(k, (starts, in_block))| {
-            let (mut max, mut sum) = (0, 0);
-            for (j, start) in starts.iter_mut().enumerate() {
-                let c = k * block + j;
-                *start = (0..chunks).map(|t| counted[t * n_cells + c]).sum();
-                max = max.max(*start);
-                sum += *start;
-            }
-            *in_block = sum;
-            max
-        })
-        .max()
-        .unwrap_or(0);
-    let mut first = 0;
-    for in_block in &mut space.blocks {
-        (*in_block, first) = (first, first + *in_block);
-    }
-    // Each cell's first place.
-    cell_start[..n_cells]
-        .par_chunks_mut(block)
-        .zip(space.blocks.par_iter())
-        .for_each(|(starts, &first)| {
-            let mut next = first;
-            for start in starts {
-                (*start, next) = (next, next + *start);
-            }
-        });
-    cell_start[n_cells] = n as u32;
-    // Where each chunk's first particle of a cell goes: after those of the earlier chunks,
-    // whose counts are still in place while the later chunks are done first.
-    let starts = &*cell_start;
-    for t in (0..chunks).rev() {
-        let (earlier, this) = counts.split_at_mut(t * n_cells);
-        let earlier = &*earlier;
-        this[..n_cells]
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(4096)
-            .for_each(|(c, next)| {
-                *next = starts[c] + (0..t).map(|u| earlier[u * n_cells + c]).sum::<u32>();
-            });
-    }
-    let out = DisjointWrites(sorted.as_mut_ptr(), sorted.len());
-    counts
-        .par_chunks_mut(n_cells)
-        .enumerate()
-        .for_each(|(t, next)| {
-            for (j, &c) in chunk(t).iter().enumerate() {
-                let place = &mut next[c as usize];
-                // SAFETY: the places of chunk t in cell c are its own (after the earlier
-                // chunks', before the later ones'), and each is taken once.
-                unsafe { out.write(*place as usize, (t * per_chunk + j) as u32) };
-                *place += 1;
-            }
-        });
-    max
-}
-
-/// A slice that several threads write at once, each at places no other writes.
-struct DisjointWrites(*mut u32, usize);
-
-// SAFETY: written only through `DisjointWrites::write`, whose callers guarantee that no two
-// threads write the same place.
-unsafe impl Sync for DisjointWrites {}
-unsafe impl Send for DisjointWrites {}
-
-impl DisjointWrites {
-    /// Writes `v` at place `k`.
-    ///
-    /// # Safety
-    /// No other thread may read or write place `k` during the call.
-    #[inline(always)]
-    unsafe fn write(&self, k: usize, v: u32) {
-        assert!(k < self.1);
-        // SAFETY: in bounds (checked), and exclusive by the caller's guarantee.
-        unsafe { *self.0.add(k) = v };
-    }
-}
 
 impl<V: Vector> NeighbourGrid<V> {
     /// An empty grid for interaction radius `radius`, clipped to `domain` (min, max corners)
@@ -215,7 +59,6 @@ impl<V: Vector> NeighbourGrid<V> {
             cell_start: Vec::new(),
             sorted: Vec::new(),
             cell_of: Vec::new(),
-            sort: SortSpace::default(),
             max_in_cell: 0,
             radius,
             domain,
@@ -328,6 +171,8 @@ impl<V: Vector> NeighbourGrid<V> {
                 .max(1.0) as usize;
         }
         let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
+        self.cell_start.clear();
+        self.cell_start.resize(n_cells + 1, 0);
         self.cell_of.resize(n, 0);
         let mut cell_of = std::mem::take(&mut self.cell_of);
         let this = &*self;
@@ -337,21 +182,26 @@ impl<V: Vector> NeighbourGrid<V> {
             .with_min_len(4096)
             .for_each(|(c, x)| *c = this.cell_index(this.cell_coords(*x)) as u32);
         self.cell_of = cell_of;
+        // Counting sort in place: counts, then their running sum (each cell's end), then a
+        // fill from the back that moves each cell's end down to its start and lists its
+        // particles in increasing index order.
+        for &c in &self.cell_of {
+            self.cell_start[c as usize] += 1;
+        }
+        let (mut max, mut end) = (0, 0);
+        for start in &mut self.cell_start[..n_cells] {
+            max = max.max(*start);
+            end += *start;
+            *start = end;
+        }
+        self.max_in_cell = max;
+        self.cell_start[n_cells] = n as u32;
         self.sorted.resize(n, 0);
-        // Chunks of at least MIN_SORT_CHUNK particles, one per thread, with counts of at
-        // most 16 bytes a particle (4 u32) in all.
-        let chunks = (n / MIN_SORT_CHUNK)
-            .min(4 * n / n_cells)
-            .clamp(1, rayon::current_num_threads());
-        self.cell_start.resize(n_cells + 1, 0);
-        self.max_in_cell = if chunks == 1 {
-            counting_sort(&self.cell_of, &mut self.cell_start, &mut self.sorted)
-        } else {
-            let sort = &mut self.sort;
-            sort.counts.resize(chunks * n_cells, 0);
-            sort.blocks.resize(SORT_BLOCKS * chunks, 0);
-            parallel_counting_sort(&self.cell_of, &mut self.cell_start, &mut self.sorted, sort)
-        };
+        for i in (0..n).rev() {
+            let c = self.cell_of[i] as usize;
+            self.cell_start[c] -= 1;
+            self.sorted[self.cell_start[c] as usize] = i as u32;
+        }
     }
 
     /// The bounding box of `pos` and the number of positions outside the nominal domain, in
@@ -1041,33 +891,6 @@ mod tests {
         let mut found = vec![];
         g.for_each_neighbour(&pos, 1, |b, _, _| found.push(b));
         assert_eq!(found, vec![2]);
-    }
-
-    proptest! {
-        #[test]
-        fn the_parallel_counting_sort_matches_the_serial_one(
-            cells in prop_oneof![
-                proptest::collection::vec(0u32..300, 0..6),
-                proptest::collection::vec(0u32..300, 0..2000),
-            ],
-            n_cells in 300usize..700,
-            chunks in 2usize..6,
-            blocks in 1usize..9,
-        ) {
-            let mut start = vec![0; n_cells + 1];
-            let mut sorted = vec![0; cells.len()];
-            let max = counting_sort(&cells, &mut start, &mut sorted);
-            let mut space = SortSpace {
-                counts: vec![7; chunks * n_cells],
-                blocks: vec![7; blocks],
-            };
-            let mut p_start = vec![7; n_cells + 1];
-            let mut p_sorted = vec![7; cells.len()];
-            let p_max = parallel_counting_sort(&cells, &mut p_start, &mut p_sorted, &mut space);
-            prop_assert_eq!(p_max, max);
-            prop_assert_eq!(p_start, start);
-            prop_assert_eq!(p_sorted, sorted);
-        }
     }
 
     #[test]
