@@ -517,12 +517,11 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
 fn add_sums<V: Vector>(p: &mut Particles<V>, sums: &mut [PairSum<V>]) {
     const MIN_LEN: usize = 4096;
     let (fluid, walls) = sums.split_at_mut(p.acc.len());
-    let take = |s: &mut PairSum<V>| std::mem::take(s);
     if p.drho.is_empty() {
         (fluid.par_iter_mut(), p.acc.par_iter_mut())
             .into_par_iter()
             .with_min_len(MIN_LEN)
-            .for_each(|(s, a)| *a += take(s).acc);
+            .for_each(|(s, a)| *a += std::mem::take(s).acc);
         walls
             .par_iter_mut()
             .with_min_len(MIN_LEN)
@@ -537,13 +536,13 @@ fn add_sums<V: Vector>(p: &mut Particles<V>, sums: &mut [PairSum<V>]) {
             .into_par_iter()
             .with_min_len(MIN_LEN)
             .for_each(|(s, a, d)| {
-                let s = take(s);
+                let s = std::mem::take(s);
                 *a += s.acc;
                 *d += s.drho;
             });
         (walls.par_iter_mut(), wall_drho.par_iter_mut())
             .into_par_iter()
             .with_min_len(MIN_LEN)
-            .for_each(|(s, d)| *d += take(s).drho);
+            .for_each(|(s, d)| *d += std::mem::take(s).drho);
     }
 }
