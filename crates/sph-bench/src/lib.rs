@@ -11,6 +11,7 @@
 //! - [`naive`]: the all-pairs loop of the notes the project started from, `O(N^2)`.
 //! - [`dam_break`]: the framework's simulation of the shipped scene at a chosen resolution.
 
+pub mod bare;
 pub mod naive;
 pub mod reference;
 
