@@ -22,15 +22,22 @@
 //! cell order (cells `h` wide) at every step, so that a particle's candidates are the five
 //! contiguous runs of the five rows of cells around its own; each particle sums all its
 //! neighbours (no writes to others, no colouring); and the inner loop works on
-//! [`LANES`] candidates at a time with per-lane sums and the distance test as a select, which
-//! the compiler turns into vector instructions (sums in a fixed lane order, so results do
-//! not depend on the thread count).
+//! [`LANES`] candidates at a time in `wide::f32x8` vectors, the distance test a mask (lane
+//! sums are added in a fixed order, so results do not depend on the thread count).
+//!
+//! Plain per-lane arrays were not enough: the compiler left that loop scalar, and it ran at
+//! 1.37e6 fluid particle-steps/s on one thread at 20,000 particles against 4.2e6 with the
+//! explicit vectors (session 11, AMD EPYC).
 
 use crate::reference::Reference;
 use rayon::prelude::*;
+use wide::f32x8;
 
 /// Candidates summed at once (each lane keeps its own partial sums).
 pub const LANES: usize = 8;
+
+/// Each lane's place in its block.
+const LANE: [f32; LANES] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
 
 /// The constants of the step, in f32.
 #[derive(Clone, Copy, Debug)]
@@ -408,8 +415,8 @@ fn series(rho0: f64, gamma: f64) -> [f32; 3] {
 }
 
 /// Particle `i`'s acceleration and density rate from the candidates of `runs` (index
-/// ranges into the cell-sorted arrays), [`LANES`] at a time. `FLUID`: whether `i` is fluid
-/// (a wall needs only the continuity rate).
+/// ranges into the cell-sorted arrays), [`LANES`] at a time in vector registers. `FLUID`:
+/// whether `i` is fluid (a wall needs only the continuity rate).
 #[inline(always)]
 fn sum<const FLUID: bool>(
     k: &Consts,
@@ -417,54 +424,51 @@ fn sum<const FLUID: bool>(
     i: usize,
     runs: &[(usize, usize); 5],
 ) -> (f32, f32, f32) {
-    let (xa, ya, vxa, vya, rho_a, qa) = (a.x[i], a.y[i], a.vx[i], a.vy[i], a.rho[i], a.q[i]);
-    let [c1, c2, c3] = k.series;
-    let mut d = [0.0f32; LANES];
-    let mut diff = [0.0f32; LANES];
-    let mut sx = [0.0f32; LANES];
-    let mut sy = [0.0f32; LANES];
+    let s = f32x8::splat;
+    let (xa, ya, vxa, vya) = (s(a.x[i]), s(a.y[i]), s(a.vx[i]), s(a.vy[i]));
+    let (rho_a, qa) = (s(a.rho[i]), s(a.q[i]));
+    let [c1, c2, c3] = k.series.map(s);
+    let (r2max, eta2, half_inv_h, grad) = (s(k.r2max), s(k.eta2), s(0.5 / k.h), s(k.grad));
+    let (hx, hy, h, alpha_c) = (
+        s(k.hydro * k.g[0]),
+        s(k.hydro * k.g[1]),
+        s(k.h),
+        s(k.alpha_c),
+    );
+    let (zero, one, two, half) = (s(0.0), s(1.0), s(2.0), s(0.5));
+    let lane = f32x8::from(LANE);
+    let (mut d, mut diff, mut sx, mut sy) = (zero, zero, zero, zero);
     for &(start, end) in runs {
         let mut b0 = start;
         while b0 < end {
-            let blk = b0..b0 + LANES;
-            let (x, y, vx, vy) = (
-                &a.x[blk.clone()],
-                &a.y[blk.clone()],
-                &a.vx[blk.clone()],
-                &a.vy[blk.clone()],
-            );
-            let (m, rho, q, vol, fl) = (
-                &a.mass[blk.clone()],
-                &a.rho[blk.clone()],
-                &a.q[blk.clone()],
-                &a.vol[blk.clone()],
-                &a.fluid[blk],
-            );
-            for l in 0..LANES {
-                let (rx, ry) = (xa - x[l], ya - y[l]);
-                let r2 = rx * rx + ry * ry;
-                let inside = (b0 + l < end) & (r2 < k.r2max) & (r2 > 0.0);
-                let t = 1.0 - 0.5 * r2.sqrt() / k.h;
-                let f = if inside { k.grad * t * t * t } else { 0.0 };
-                let vr = (vxa - vx[l]) * rx + (vya - vy[l]) * ry;
-                d[l] += m[l] * f * vr;
-                if FLUID {
-                    let inv_r2 = 1.0 / (r2 + k.eta2);
-                    let xh = k.hydro * (k.g[0] * rx + k.g[1] * ry);
-                    let hyd = xh * (c1 + c3 * xh * xh) + c2 * xh * xh;
-                    let psi = rho_a - rho[l] - hyd;
-                    diff[l] += fl[l] * 2.0 * psi * f * r2 * inv_r2 * vol[l];
-                    let mu = k.h * vr.min(0.0) * inv_r2;
-                    let pi = -k.alpha_c * mu / (0.5 * (rho_a + rho[l]));
-                    let fq = f * m[l] * (qa + q[l] + pi);
-                    sx[l] -= rx * fq;
-                    sy[l] -= ry * fq;
-                }
+            let load =
+                |v: &[f32]| f32x8::from(<[f32; LANES]>::try_from(&v[b0..b0 + LANES]).unwrap());
+            let (rx, ry) = (xa - load(&a.x), ya - load(&a.y));
+            let r2 = rx * rx + ry * ry;
+            // Lanes past the run's end, out of reach, or `i` itself are masked off.
+            let inside = lane.simd_lt(s((end - b0) as f32)) & r2.simd_lt(r2max) & r2.simd_gt(zero);
+            let t = one - r2.sqrt() * half_inv_h;
+            let f = inside.select(grad * t * t * t, zero);
+            let vr = (vxa - load(&a.vx)) * rx + (vya - load(&a.vy)) * ry;
+            let m = load(&a.mass);
+            d += m * f * vr;
+            if FLUID {
+                let (rho, q, vol, fl) = (load(&a.rho), load(&a.q), load(&a.vol), load(&a.fluid));
+                let inv_r2 = one / (r2 + eta2);
+                let xh = hx * rx + hy * ry;
+                let hyd = xh * (c1 + c3 * xh * xh) + c2 * xh * xh;
+                let psi = rho_a - rho - hyd;
+                diff += fl * two * psi * f * r2 * inv_r2 * vol;
+                let mu = h * vr.min(zero) * inv_r2;
+                let pi = -alpha_c * mu / (half * (rho_a + rho));
+                let fq = f * m * (qa + q + pi);
+                sx -= rx * fq;
+                sy -= ry * fq;
             }
             b0 += LANES;
         }
     }
-    let total = |v: [f32; LANES]| v.iter().sum::<f32>();
+    let total = |v: f32x8| v.to_array().iter().sum::<f32>();
     if FLUID {
         (
             k.g[0] + total(sx),

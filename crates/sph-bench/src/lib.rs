@@ -8,6 +8,9 @@
 //!   neighbours. The framework's step must stay within 1.25x of its time
 //!   (`cargo bench -p sph-bench`), and `tests/reference.rs` checks that both give the same
 //!   state to round-off.
+//! - [`bare`]: the bare plain-Rust f32 loop of `shared/PEERS.md`, written again from its
+//!   description so that the framework can be timed against it on the machine at hand
+//!   (`tests/bare.rs` checks that it runs the same dam break to single precision).
 //! - [`naive`]: the all-pairs loop of the notes the project started from, `O(N^2)`.
 //! - [`dam_break`]: the framework's simulation of the shipped scene at a chosen resolution.
 

@@ -1,9 +1,10 @@
 //! Fluid particle-steps per second of the framework's dam-break step (velocity Verlet, one
 //! force evaluation per step, as DualSPHysics' Verlet case): at 20,000 and about 100,000
-//! particles with 1 and 2 threads against the peers of `shared/PEERS.md`, and the time per
-//! step at 25,000, 100,000 and 400,000 particles (linear in N).
+//! particles with 1 and 2 threads against the peers of `shared/PEERS.md` and against the
+//! bare f32 loop of [`sph_bench::bare`] run here, and the time per step at 25,000, 100,000
+//! and 400,000 particles (linear in N).
 //!
-//! `cargo run --release -p sph-bench --bin throughput` (about a minute on two cores).
+//! `cargo run --release -p sph-bench --bin throughput` (about 40 s on two cores).
 //!
 //! On a shared machine the speed of one core drifts by tens of per cent within a minute. So
 //! the simulations compared with each other are built once and stepped in turn, a short
@@ -12,7 +13,8 @@
 //! ratios within a round, printed with the lowest and highest of them.
 
 use glam::DVec2;
-use sph_bench::dam_break;
+use sph_bench::bare::Bare;
+use sph_bench::{dam_break, reference_from};
 use sph_core::simulation::Simulation;
 use std::time::Instant;
 
@@ -23,25 +25,63 @@ const BARE_LOOP: f64 = 1.1e7;
 /// Rounds of each comparison.
 const ROUNDS: usize = 7;
 
-/// A simulation and the thread pool it steps on.
+/// The framework's simulation, or the bare f32 loop started from its initial state.
+enum Solver {
+    Framework(Box<Simulation<DVec2>>),
+    Bare(Box<Bare>),
+}
+
+impl Solver {
+    fn step(&mut self) {
+        match self {
+            Solver::Framework(sim) => sim.step().expect("stable"),
+            // With the pool's other workers polling for work, as `Simulation::step` runs.
+            Solver::Bare(bare) => {
+                sph_core::workers::with_workers_awake(|| bare.step());
+            }
+        }
+    }
+
+    fn fluid(&self) -> usize {
+        match self {
+            Solver::Framework(sim) => {
+                let p = sim
+                    .world()
+                    .resource::<sph_core::particles::Particles<DVec2>>();
+                p.n_fluid
+            }
+            Solver::Bare(bare) => bare.n_fluid(),
+        }
+    }
+}
+
+/// A solver and the thread pool it steps on.
 struct Run {
-    sim: Simulation<DVec2>,
+    solver: Solver,
     pool: rayon::ThreadPool,
     /// Seconds per step of each round.
     seconds: Vec<f64>,
 }
 
 impl Run {
-    /// The dam break at spacing `dx` on `threads` threads, after `warm` steps.
-    fn new(dx: f64, threads: usize, warm: u64) -> Self {
+    /// The dam break at spacing `dx` on `threads` threads (the bare loop's when `bare`),
+    /// after `warm` steps.
+    fn new(dx: f64, threads: usize, warm: u64, bare: bool) -> Self {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .expect("a thread pool");
-        let mut sim = pool.install(|| dam_break(dx, &[]));
-        pool.install(|| (0..warm).for_each(|_| sim.step().expect("stable")));
+        let mut solver = pool.install(|| {
+            let mut sim = dam_break(dx, &[]);
+            if bare {
+                Solver::Bare(Box::new(Bare::from_reference(&reference_from(&mut sim))))
+            } else {
+                Solver::Framework(Box::new(sim))
+            }
+        });
+        pool.install(|| (0..warm).for_each(|_| solver.step()));
         Run {
-            sim,
+            solver,
             pool,
             seconds: Vec::new(),
         }
@@ -49,19 +89,15 @@ impl Run {
 
     /// Times `steps` steps and records the seconds per step.
     fn time(&mut self, steps: u64) {
-        let sim = &mut self.sim;
+        let solver = &mut self.solver;
         let start = Instant::now();
-        self.pool
-            .install(|| (0..steps).for_each(|_| sim.step().expect("stable")));
+        self.pool.install(|| (0..steps).for_each(|_| solver.step()));
         self.seconds
             .push(start.elapsed().as_secs_f64() / steps as f64);
     }
 
     fn fluid(&self) -> usize {
-        self.sim
-            .world()
-            .resource::<sph_core::particles::Particles<DVec2>>()
-            .n_fluid
+        self.solver.fluid()
     }
 }
 
@@ -109,32 +145,50 @@ fn main() {
         "Medians of {ROUNDS} rounds; ratios: median of the rounds' ratios (lowest to highest).\n"
     );
     println!(
-        "| fluid particles | threads | s per step | particle-steps/s | x DualSPHysics | x bare loop |"
+        "x PEERS: against the figures of shared/PEERS.md (another sitting, maybe another \
+         machine); x bare here: against the bare f32 loop in these rounds.\n"
     );
-    println!("|---|---|---|---|---|---|");
+    println!(
+        "| solver | fluid particles | threads | s per step | particle-steps/s | x DualSPHysics (PEERS) | x bare loop (PEERS) | x bare loop here |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
     for (dx, steps) in [(0.01, 100), (0.0045, 20)] {
-        let mut runs = [Run::new(dx, 1, 20), Run::new(dx, 2, 20)];
-        rounds(&mut runs, &[steps, steps]);
-        for (threads, run) in [1, 2].into_iter().zip(&runs) {
+        let mut runs = [
+            Run::new(dx, 1, 20, false),
+            Run::new(dx, 2, 20, false),
+            Run::new(dx, 1, 20, true),
+            Run::new(dx, 2, 20, true),
+        ];
+        rounds(&mut runs, &[steps; 4]);
+        for (k, run) in runs.iter().enumerate() {
             let (n, s) = (run.fluid(), median(run.seconds.clone()));
             let pps = n as f64 / s;
+            let (name, threads) = (["framework", "bare f32 loop"][k / 2], 1 + k % 2);
+            let here = if k < 2 {
+                ratio(&runs[k + 2], run)
+            } else {
+                String::new()
+            };
             println!(
-                "| {n} | {threads} | {s:.3e} | {pps:.3e} | {:.1} | {:.2} |",
+                "| {name} | {n} | {threads} | {s:.3e} | {pps:.3e} | {:.1} | {:.2} | {here} |",
                 pps / DUALSPHYSICS,
                 pps / BARE_LOOP
             );
         }
-        println!(
-            "| | scaling 1 -> 2 threads | {} | | | |",
-            ratio(&runs[0], &runs[1])
-        );
+        for k in [0, 2] {
+            println!(
+                "| {} | | scaling 1 -> 2 threads | {} | | | | |",
+                ["framework", "bare f32 loop"][k / 2],
+                ratio(&runs[k], &runs[k + 1])
+            );
+        }
     }
     println!("\n# Time per step against N (2 threads)\n");
     println!("| fluid particles | s per step | ratio to the previous (4x particles) |");
     println!("|---|---|---|");
     let mut runs: Vec<Run> = [0.008944, 0.004472, 0.002236]
         .into_iter()
-        .map(|dx| Run::new(dx, 2, 5))
+        .map(|dx| Run::new(dx, 2, 5, false))
         .collect();
     rounds(&mut runs, &[48, 12, 3]);
     for (i, run) in runs.iter().enumerate() {
