@@ -4,7 +4,7 @@
 //! bare f32 loop of [`sph_bench::bare`] run here, and the time per step at 25,000, 100,000
 //! and 400,000 particles (linear in N).
 //!
-//! `cargo run --release -p sph-bench --bin throughput` (about 40 s on two cores).
+//! `cargo run --release -p sph-bench --bin throughput` (about a minute on two cores).
 //!
 //! On a shared machine the speed of one core drifts by tens of per cent within a minute. So
 //! the simulations compared with each other are built once and stepped in turn, a short
