@@ -155,6 +155,25 @@ struct ContinuityTerm<V: Vector> {
     walls_move: bool,
 }
 
+impl<V: Vector> ContinuityTerm<V> {
+    /// The masses, densities and volumes (filled by `prepare` only with `SEVERAL` materials
+    /// or diffusion) of all particles, cut to one length so that one bounds check on a
+    /// neighbour's index serves them all; and the fluid count.
+    #[inline(always)]
+    fn arrays<'a, const SEVERAL: bool, const DIFFUSION: u8>(
+        &'a self,
+        p: &'a Particles<V>,
+    ) -> (&'a [f64], &'a [f64], &'a [f64], usize) {
+        let n = p.len();
+        let vol = if SEVERAL || DIFFUSION > 0 {
+            &self.vol[..n]
+        } else {
+            &self.vol[..]
+        };
+        (&p.mass[..n], &p.rho[..n], vol, p.n_fluid)
+    }
+}
+
 /// The continuity rate with diffusion `DIFFUSION` (0 none, 1 Molteni-Colagrossi,
 /// 2 Fourtakas), for one material or `SEVERAL`.
 struct Continuity<V: Vector, const SEVERAL: bool, const DIFFUSION: u8>(ContinuityTerm<V>);
@@ -185,7 +204,7 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
     #[inline(always)]
     fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
         let t = &self.0;
-        let (mass, rho, vol, nf) = (&p.mass, &p.rho, &t.vol, p.n_fluid);
+        let (mass, rho, vol, nf) = t.arrays::<SEVERAL, DIFFUSION>(p);
         let rho_a = rho[a];
         let m_a = if SEVERAL { p.material[a] } else { 0 };
         let k = t.per_material[usize::from(m_a)];
@@ -245,7 +264,7 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
         reaction: &mut [PairSum<V>],
     ) {
         let t = &self.0;
-        let (mass, rho, vol, nf) = (&p.mass, &p.rho, &t.vol, p.n_fluid);
+        let (mass, rho, vol, nf) = t.arrays::<SEVERAL, DIFFUSION>(p);
         let rho_a = rho[a];
         let m_a = if SEVERAL { p.material[a] } else { 0 };
         let k = t.per_material[usize::from(m_a)];

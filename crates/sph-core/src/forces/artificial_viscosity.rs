@@ -63,9 +63,10 @@ struct ViscosityTerm {
 struct Viscosity<const SEVERAL: bool>(ViscosityTerm);
 
 impl<const SEVERAL: bool> Viscosity<SEVERAL> {
-    /// `Pi_ab` of `a` and its neighbour `n` (equal to `Pi_ba`: `v_ab . r_ab = v_ba . r_ba`).
+    /// `Pi_ab` of `a` and its neighbour `n` (equal to `Pi_ba`: `v_ab . r_ab = v_ba . r_ba`),
+    /// with `rho` the densities of all particles.
     #[inline(always)]
-    fn pi<V: Vector>(&self, p: &Particles<V>, a: usize, n: &Neighbour<V>) -> f64 {
+    fn pi<V: Vector>(&self, p: &Particles<V>, rho: &[f64], a: usize, n: &Neighbour<V>) -> f64 {
         let (t, b) = (&self.0, n.b);
         // Receding pairs (v_ab . r_ab >= 0) give mu = 0, so no branch is needed.
         let vr = n.vr.min(0.0);
@@ -75,7 +76,7 @@ impl<const SEVERAL: bool> Viscosity<SEVERAL> {
             t.alpha_c[0]
         };
         let mu = t.h * vr * n.inv_r2;
-        (-alpha_c * mu + t.beta * mu * mu) / (0.5 * (p.rho[a] + p.rho[b]))
+        (-alpha_c * mu + t.beta * mu * mu) / (0.5 * (rho[a] + rho[b]))
     }
 }
 
@@ -89,10 +90,11 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
         if !p.is_fluid(a) {
             return;
         }
-        let mass = &p.mass;
+        // Cut to one length, so that one bounds check on `b` serves both.
+        let (mass, rho) = (&p.mass[..p.len()], &p.rho[..p.len()]);
         let mut s = V::ZERO;
         for n in nbrs {
-            s -= n.r * (n.f * mass[n.b] * self.pi(p, a, n));
+            s -= n.r * (n.f * mass[n.b] * self.pi(p, rho, a, n));
         }
         sum.acc += s;
     }
@@ -115,11 +117,12 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
         sum: &mut PairSum<V>,
         reaction: &mut [PairSum<V>],
     ) {
-        let (mass, m_a) = (&p.mass, p.mass[a]);
+        // Cut to one length, so that one bounds check on `b` serves both.
+        let (mass, rho, m_a) = (&p.mass[..p.len()], &p.rho[..p.len()], p.mass[a]);
         let mut s = V::ZERO;
         for (n, r) in nbrs.iter().zip(reaction) {
             // Pi_ab = Pi_ba, and grad_b W_ba = -grad_a W_ab.
-            let fpi = n.f * self.pi(p, a, n);
+            let fpi = n.f * self.pi(p, rho, a, n);
             s -= n.r * (fpi * mass[n.b]);
             r.acc += n.r * (fpi * m_a);
         }

@@ -51,7 +51,8 @@ impl<V: Vector> PairTerm<V> for PressureTerm {
         if !p.is_fluid(a) {
             return;
         }
-        let (mass, q) = (&p.mass, &self.p_rho2);
+        // Cut to one length, so that one bounds check on `b` serves both.
+        let (mass, q) = (&p.mass[..p.len()], &self.p_rho2[..p.len()]);
         let qa = q[a];
         let mut s = V::ZERO;
         for n in nbrs {
@@ -78,7 +79,8 @@ impl<V: Vector> PairTerm<V> for PressureTerm {
         sum: &mut PairSum<V>,
         reaction: &mut [PairSum<V>],
     ) {
-        let (mass, q) = (&p.mass, &self.p_rho2);
+        // Cut to one length, so that one bounds check on `b` serves both.
+        let (mass, q) = (&p.mass[..p.len()], &self.p_rho2[..p.len()]);
         let (qa, m_a) = (q[a], mass[a]);
         let mut s = V::ZERO;
         for (n, r) in nbrs.iter().zip(reaction) {
