@@ -100,7 +100,6 @@ pub struct Bare {
     cell_start: Vec<u32>,
     order: Vec<u32>,
     dims: [usize; 2],
-    origin: [f32; 2],
 }
 
 impl Bare {
@@ -164,7 +163,6 @@ impl Bare {
             cell_start: Vec::new(),
             order: Vec::new(),
             dims: [1, 1],
-            origin: [0.0; 2],
         };
         bare.sort_by_cell();
         bare.evaluate();
@@ -272,7 +270,8 @@ impl Bare {
     }
 
     /// Bins the particles into cells `h` wide over their bounding box (a counting sort) and
-    /// permutes every array that carries state into that order.
+    /// permutes every array that carries state into that order (not the rates, `q` and
+    /// `vol`: the evaluation that follows writes them all).
     fn sort_by_cell(&mut self) {
         let (a, n, cell) = (&self.a, self.n, self.k.h);
         let (lo, hi) = (0..n)
@@ -288,7 +287,6 @@ impl Bare {
                     )
                 },
             );
-        self.origin = lo;
         self.dims = [
             ((hi[0] - lo[0]) / cell) as usize + 1,
             ((hi[1] - lo[1]) / cell) as usize + 1,
@@ -331,11 +329,8 @@ impl Bare {
             (&mut a.y, &mut s.y),
             (&mut a.vx, &mut s.vx),
             (&mut a.vy, &mut s.vy),
-            (&mut a.ax, &mut s.ax),
-            (&mut a.ay, &mut s.ay),
             (&mut a.rho, &mut s.rho),
             (&mut a.rho_half, &mut s.rho_half),
-            (&mut a.drho, &mut s.drho),
             (&mut a.mass, &mut s.mass),
             (&mut a.fluid, &mut s.fluid),
         ] {

@@ -29,12 +29,13 @@ fn differences(r: &Reference, b: &Bare, dx: f64) -> (f64, f64) {
 }
 
 /// Measured at dx = 0.04 (1,250 fluid particles): accelerations at t = 0 differ by 3.2e-5 of
-/// the largest; after 400 steps (t = 0.051 s) time steps by 6.1e-7 at most, positions by
-/// 7.2e-5 dx and densities by 2.1e-6 rho0. Each of these faults in the bare loop broke the
-/// bounds by a factor of 70 or more: no artificial viscosity (positions 8.1e-2 dx), no
-/// density diffusion (7.9e-2 dx, densities 3.5e-2 rho0), no wall density floor (1.7e-1 dx).
-/// (The t = 0 density rates are not compared: the state starts hydrostatic, so they are the
-/// small residue of `rho_a - rho_b - rho_ab^H`, which f32 resolves to about 10 %.)
+/// the largest; after 400 steps (t = 0.051 s) time steps by 4.3e-7 at most, positions by
+/// 7.0e-5 dx and densities by 2.0e-6 rho0. Each of these faults in the bare loop broke the
+/// bounds by a factor of 70 or more: no artificial viscosity (positions 8.1e-2 dx, densities
+/// 7.5e-4 rho0), no density diffusion (7.9e-2 dx, 3.5e-2 rho0), no wall density floor
+/// (1.7e-1 dx). (The t = 0 density rates are not compared: the state starts hydrostatic, so
+/// they are the small residue of `rho_a - rho_b - rho_ab^H`, which f32 resolves to about
+/// 10 %.)
 #[test]
 fn the_bare_f32_loop_runs_the_reference_dam_break_to_single_precision() {
     let dx = 0.04;
