@@ -125,11 +125,7 @@ impl Bare {
             diffusion: (prm.delta * h * prm.c0) as f32,
         };
         let n = s.pos.len();
-        let pad = |v: Vec<f32>, fill: f32| {
-            let mut v = v;
-            v.resize(n + LANES, fill);
-            v
-        };
+        let pad = |v: Vec<f32>, fill: f32| padded(v, n, fill);
         let fluid: Vec<f32> = (0..n).map(|i| f32::from(u8::from(i < s.n_fluid))).collect();
         let a = Arrays {
             x: pad(s.pos.iter().map(|p| p.x as f32).collect(), 1e6),
@@ -143,19 +139,25 @@ impl Bare {
             drho: vec![0.0; n + LANES],
             mass: pad(s.mass.iter().map(|&m| m as f32).collect(), 0.0),
             fluid: pad(fluid, 0.0),
-            id: {
-                let mut id = s.id.clone();
-                id.resize(n + LANES, u32::MAX);
-                id
-            },
+            id: padded(s.id.clone(), n, u32::MAX),
             q: vec![0.0; n + LANES],
             vol: vec![0.0; n + LANES],
+        };
+        // The sort permutes the state into these twins; the rates, `q` and `vol` are
+        // written afresh by each evaluation and need none.
+        let scratch = Arrays {
+            ax: Vec::new(),
+            ay: Vec::new(),
+            drho: Vec::new(),
+            q: Vec::new(),
+            vol: Vec::new(),
+            ..a.clone()
         };
         let mut bare = Bare {
             k,
             n,
             n_fluid: s.n_fluid,
-            scratch: a.clone(),
+            scratch,
             a,
             time: s.time,
             cell_of: Vec::new(),
@@ -473,6 +475,12 @@ fn sum<const FLUID: bool>(
     } else {
         (0.0, 0.0, total(d))
     }
+}
+
+/// `v` followed by [`LANES`] copies of `fill` (the inert entries), for `n` particles.
+fn padded<T: Clone>(mut v: Vec<T>, n: usize, fill: T) -> Vec<T> {
+    v.resize(n + LANES, fill);
+    v
 }
 
 /// `dst[k] = src[order[k]]` for the particles, then swapped into `src` (the padding is kept).
