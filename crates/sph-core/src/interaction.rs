@@ -29,6 +29,12 @@
 //!
 //! Either way every sum is taken in an order fixed by the grid, so results are bit-identical
 //! for any number of threads.
+//!
+//! **Two lanes.** The pass completes the neighbours two at a time in `f64x2` vectors, and
+//! the built-in continuity and artificial-viscosity terms take pairs of neighbours the same
+//! way: the same operations in the same order, each lane one neighbour, so results are
+//! those of the scalar loops to the bit (tests/pair_symmetry.rs compares the two paths,
+//! and the kernel and hydrostatic tests compare the lanes with the scalar functions).
 
 use crate::kernel::{Kernel, KernelShape};
 use crate::neighbours::NeighbourGrid;
@@ -77,6 +83,42 @@ impl<V: Vector> Neighbour<V> {
         self.f = kernel.grad_factor(self.r2.sqrt());
         self.inv_r2 = 1.0 / (self.r2 + eta2);
         self.vr = (v_a - vel[self.b]).dot(self.r);
+    }
+}
+
+/// Two values in the lanes of one vector, for the pair loops that work on two neighbours
+/// at a time.
+#[inline(always)]
+pub(crate) fn lanes(x0: f64, x1: f64) -> wide::f64x2 {
+    wide::f64x2::from([x0, x1])
+}
+
+/// [`Neighbour::complete`] for every neighbour, two at a time: the square roots, kernel
+/// factors and divisions of two neighbours in one vector instruction each (`sqrtpd`,
+/// `divpd` on baseline x86-64), lane by lane the same operations as the scalar code, so the
+/// same result to the bit.
+#[inline(always)]
+fn complete_all<V: Vector, K: KernelShape>(
+    nbrs: &mut [Neighbour<V>],
+    kernel: &Kernel<K>,
+    eta2: f64,
+    vel: &[V],
+    v_a: V,
+) {
+    use wide::f64x2;
+    let mut pairs = nbrs.chunks_exact_mut(2);
+    for c in &mut pairs {
+        let r2 = lanes(c[0].r2, c[1].r2);
+        let f = kernel.grad_factor_x2(r2.sqrt()).to_array();
+        let inv = (f64x2::ONE / (r2 + f64x2::splat(eta2))).to_array();
+        for (n, (f, inv)) in c.iter_mut().zip(f.into_iter().zip(inv)) {
+            n.f = f;
+            n.inv_r2 = inv;
+            n.vr = (v_a - vel[n.b]).dot(n.r);
+        }
+    }
+    for n in pairs.into_remainder() {
+        n.complete(kernel, eta2, vel, v_a);
     }
 }
 
@@ -467,10 +509,8 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                         }
                         let nbrs = &mut block.nbrs[..count];
                         let reaction = &mut block.reaction[..count];
-                        for (n, r) in nbrs.iter_mut().zip(reaction.iter_mut()) {
-                            n.complete(&kernel, eta2, &p.vel, p.vel[a]);
-                            *r = PairSum::default();
-                        }
+                        complete_all(nbrs, &kernel, eta2, &p.vel, p.vel[a]);
+                        reaction.fill(PairSum::default());
                         let mut sum = PairSum::default();
                         for t in list {
                             t.add_pairs(p, a, nbrs, &mut sum, reaction);
@@ -500,9 +540,7 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                 for (a, sum) in (k * BLOCK..).zip(sums) {
                     let count = block.collect(&grid, &p.pos, (a, bmax(a)), r2max);
                     let nbrs = &mut block.nbrs[..count];
-                    for n in nbrs.iter_mut() {
-                        n.complete(&kernel, eta2, &p.vel, p.vel[a]);
-                    }
+                    complete_all(nbrs, &kernel, eta2, &p.vel, p.vel[a]);
                     for t in list {
                         t.add(p, a, nbrs, sum);
                     }

@@ -185,22 +185,29 @@ impl<V: Vector> NeighbourGrid<V> {
         // Counting sort in place: counts, then their running sum (each cell's end), then a
         // fill from the back that moves each cell's end down to its start and lists its
         // particles in increasing index order.
-        for &c in &self.cell_of {
-            self.cell_start[c as usize] += 1;
+        // (Through local slices: writes through `self`'s vectors would make the compiler
+        // reload their pointers and lengths at every particle.)
+        self.sorted.resize(n, 0);
+        let (cell_start, sorted, cell_of) = (
+            &mut self.cell_start[..],
+            &mut self.sorted[..],
+            &self.cell_of[..],
+        );
+        for &c in cell_of {
+            cell_start[c as usize] += 1;
         }
         let (mut max, mut end) = (0, 0);
-        for start in &mut self.cell_start[..n_cells] {
+        for start in &mut cell_start[..n_cells] {
             max = max.max(*start);
             end += *start;
             *start = end;
         }
         self.max_in_cell = max;
-        self.cell_start[n_cells] = n as u32;
-        self.sorted.resize(n, 0);
-        for i in (0..n).rev() {
-            let c = self.cell_of[i] as usize;
-            self.cell_start[c] -= 1;
-            self.sorted[self.cell_start[c] as usize] = i as u32;
+        cell_start[n_cells] = n as u32;
+        for (i, &c) in cell_of.iter().enumerate().rev() {
+            let start = &mut cell_start[c as usize];
+            *start -= 1;
+            sorted[*start as usize] = i as u32;
         }
     }
 

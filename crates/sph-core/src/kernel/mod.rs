@@ -39,6 +39,13 @@ pub trait KernelShape: Copy + Send + Sync + Default + 'static {
     fn df_over_q(q: f64) -> f64 {
         Self::df(q) / q
     }
+    /// [`Self::df_over_q`] of two `q` at once, lane by lane the same result to the bit
+    /// (default: one after the other; a polynomial shape overrides it with the same
+    /// operations in two lanes).
+    #[inline(always)]
+    fn df_over_q_x2(q: wide::f64x2) -> wide::f64x2 {
+        wide::f64x2::from(q.to_array().map(Self::df_over_q))
+    }
 }
 
 /// A kernel of a given shape and smoothing length in a given dimension.
@@ -96,6 +103,17 @@ impl<S: KernelShape> Kernel<S> {
         } else {
             0.0
         }
+    }
+
+    /// [`Self::grad_factor`] of two distances at once, in the lanes of one vector (the
+    /// same result to the bit).
+    #[inline(always)]
+    pub fn grad_factor_x2(&self, r: wide::f64x2) -> wide::f64x2 {
+        use wide::f64x2;
+        let q = r * f64x2::splat(self.inv_h);
+        let inside = q.simd_lt(f64x2::splat(S::SUPPORT)) & q.simd_gt(f64x2::ZERO);
+        let f = f64x2::splat(self.grad_norm * self.inv_h) * S::df_over_q_x2(q);
+        wide::Select::select(inside, f, f64x2::ZERO)
     }
 
     /// `grad_a W_ab = (r_ab / r) dW/dr` with `r_ab = x_a - x_b`; zero for coincident points.

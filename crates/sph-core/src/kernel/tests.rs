@@ -156,6 +156,28 @@ fn grad_factor_matches<S: KernelShape>() {
     assert_eq!(k.grad_factor(k.radius()), 0.0);
 }
 
+/// Two lanes give each lane's scalar factor to the bit, inside the support, at its edge,
+/// beyond it and at zero.
+fn two_lanes_match_one<S: KernelShape>() {
+    let k = Kernel::<S>::new(0.3, 2);
+    let rs: Vec<f64> = (0..=230).map(|i| i as f64 * k.radius() / 200.0).collect();
+    for pair in rs.windows(2) {
+        let got = k.grad_factor_x2(wide::f64x2::from([pair[0], pair[1]]));
+        let want = [k.grad_factor(pair[0]), k.grad_factor(pair[1])];
+        assert_eq!(
+            got.to_array().map(f64::to_bits),
+            want.map(f64::to_bits),
+            "{} at r = {pair:?}",
+            S::NAME
+        );
+    }
+}
+
+#[test]
+fn the_two_lane_gradient_factor_is_the_scalar_one() {
+    check_all(|kind| crate::with_kernel!(kind, K => two_lanes_match_one::<K>()));
+}
+
 #[test]
 fn the_gradient_factor_is_dw_dr_over_r() {
     check_all(|kind| crate::with_kernel!(kind, K => grad_factor_matches::<K>()));

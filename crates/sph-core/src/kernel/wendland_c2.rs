@@ -33,4 +33,11 @@ impl KernelShape for WendlandC2 {
         let t = 1.0 - 0.5 * q;
         -5.0 * t * t * t
     }
+    /// The same operations as [`Self::df_over_q`] in two lanes.
+    #[inline(always)]
+    fn df_over_q_x2(q: wide::f64x2) -> wide::f64x2 {
+        use wide::f64x2;
+        let t = f64x2::ONE - f64x2::splat(0.5) * q;
+        f64x2::splat(-5.0) * t * t * t
+    }
 }

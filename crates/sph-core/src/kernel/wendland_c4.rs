@@ -36,4 +36,12 @@ impl KernelShape for WendlandC4 {
         let t2 = t * t;
         -14.0 / 3.0 * t2 * t2 * t * (1.0 + 2.5 * q)
     }
+    /// The same operations as [`Self::df_over_q`] in two lanes.
+    #[inline(always)]
+    fn df_over_q_x2(q: wide::f64x2) -> wide::f64x2 {
+        use wide::f64x2;
+        let t = f64x2::ONE - f64x2::splat(0.5) * q;
+        let t2 = t * t;
+        f64x2::splat(-14.0 / 3.0) * t2 * t2 * t * (f64x2::ONE + f64x2::splat(2.5) * q)
+    }
 }
