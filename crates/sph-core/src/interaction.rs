@@ -96,29 +96,42 @@ pub(crate) fn lanes(x0: f64, x1: f64) -> wide::f64x2 {
 /// [`Neighbour::complete`] for every neighbour, two at a time: the square roots, kernel
 /// factors and divisions of two neighbours in one vector instruction each (`sqrtpd`,
 /// `divpd` on baseline x86-64), lane by lane the same operations as the scalar code, so the
-/// same result to the bit.
+/// same result to the bit. With `ZERO`, also zeroes `reaction[i]` of each neighbour `i`
+/// (here rather than in a loop of its own, which the compiler would make a `memset` call
+/// per particle).
 #[inline(always)]
-fn complete_all<V: Vector, K: KernelShape>(
+fn complete_all<V: Vector, K: KernelShape, const ZERO: bool>(
     nbrs: &mut [Neighbour<V>],
+    reaction: &mut [PairSum<V>],
     kernel: &Kernel<K>,
     eta2: f64,
-    vel: &[V],
-    v_a: V,
+    (vel, v_a): (&[V], V),
 ) {
     use wide::f64x2;
-    let mut pairs = nbrs.chunks_exact_mut(2);
-    for c in &mut pairs {
-        let r2 = lanes(c[0].r2, c[1].r2);
+    if ZERO {
+        assert!(reaction.len() >= nbrs.len());
+    }
+    let even = nbrs.len() & !1;
+    for i in (0..even).step_by(2) {
+        let (n0, n1) = (&nbrs[i], &nbrs[i + 1]);
+        let r2 = lanes(n0.r2, n1.r2);
         let f = kernel.grad_factor_x2(r2.sqrt()).to_array();
         let inv = (f64x2::ONE / (r2 + f64x2::splat(eta2))).to_array();
-        for (n, (f, inv)) in c.iter_mut().zip(f.into_iter().zip(inv)) {
+        for (j, (f, inv)) in f.into_iter().zip(inv).enumerate() {
+            let n = &mut nbrs[i + j];
             n.f = f;
             n.inv_r2 = inv;
             n.vr = (v_a - vel[n.b]).dot(n.r);
+            if ZERO {
+                reaction[i + j] = PairSum::default();
+            }
         }
     }
-    for n in pairs.into_remainder() {
+    if let Some(n) = nbrs.get_mut(even) {
         n.complete(kernel, eta2, vel, v_a);
+        if ZERO {
+            reaction[even] = PairSum::default();
+        }
     }
 }
 
@@ -509,8 +522,13 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                         }
                         let nbrs = &mut block.nbrs[..count];
                         let reaction = &mut block.reaction[..count];
-                        complete_all(nbrs, &kernel, eta2, &p.vel, p.vel[a]);
-                        reaction.fill(PairSum::default());
+                        complete_all::<V, K, true>(
+                            nbrs,
+                            reaction,
+                            &kernel,
+                            eta2,
+                            (&p.vel, p.vel[a]),
+                        );
                         let mut sum = PairSum::default();
                         for t in list {
                             t.add_pairs(p, a, nbrs, &mut sum, reaction);
@@ -540,7 +558,7 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                 for (a, sum) in (k * BLOCK..).zip(sums) {
                     let count = block.collect(&grid, &p.pos, (a, bmax(a)), r2max);
                     let nbrs = &mut block.nbrs[..count];
-                    complete_all(nbrs, &kernel, eta2, &p.vel, p.vel[a]);
+                    complete_all::<V, K, false>(nbrs, &mut [], &kernel, eta2, (&p.vel, p.vel[a]));
                     for t in list {
                         t.add(p, a, nbrs, sum);
                     }
