@@ -171,17 +171,32 @@ impl<V: Vector> NeighbourGrid<V> {
                 .max(1.0) as usize;
         }
         let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
-        self.cell_start.clear();
-        self.cell_start.resize(n_cells + 1, 0);
         self.cell_of.resize(n, 0);
         let mut cell_of = std::mem::take(&mut self.cell_of);
+        let mut cell_start = std::mem::take(&mut self.cell_start);
         let this = &*self;
-        cell_of
-            .par_iter_mut()
-            .zip(pos.par_iter())
-            .with_min_len(4096)
-            .for_each(|(c, x)| *c = this.cell_index(this.cell_coords(*x)) as u32);
+        // The counts are zeroed while the cells are found. Chunks of plain loops, so that
+        // the cell's arithmetic is inlined (a call per particle through a zip of parallel
+        // iterators doubled the time of this pass).
+        const CHUNK: usize = 2048;
+        rayon::join(
+            || {
+                cell_start.clear();
+                cell_start.resize(n_cells + 1, 0);
+            },
+            || {
+                cell_of
+                    .par_chunks_mut(CHUNK)
+                    .zip(pos.par_chunks(CHUNK))
+                    .for_each(|(cells, pos)| {
+                        for (c, x) in cells.iter_mut().zip(pos) {
+                            *c = this.cell_index(this.cell_coords(*x)) as u32;
+                        }
+                    })
+            },
+        );
         self.cell_of = cell_of;
+        self.cell_start = cell_start;
         // Counting sort in place: counts, then their running sum (each cell's end), then a
         // fill from the back that moves each cell's end down to its start and lists its
         // particles in increasing index order.
