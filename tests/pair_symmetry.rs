@@ -134,3 +134,12 @@ fn moving_walls_keep_their_wall_pairs_in_the_continuity_equation() {
         100,
     );
 }
+
+#[test]
+fn a_slow_sound_speed_takes_the_exact_hydrostatic_difference() {
+    // c0 = 10 sqrt(g H) = 44 m/s: `rho0 g . r_ab / B` reaches 4e-3 between neighbours, past
+    // the Taylor series' range (1e-3), so the two-lane continuity loop hands those pairs to
+    // the scalar one, which takes `powf`.
+    let slow = r#"materials.0.sound_speed={"SqrtGH": 10.0}"#;
+    compare_scene("dam_break_2d.ron", &["resolution.dx=0.04", slow], 100);
+}

@@ -182,8 +182,9 @@ struct Continuity<V: Vector, const SEVERAL: bool, const DIFFUSION: u8>(Continuit
 impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> Continuity<V, SEVERAL, DIFFUSION> {
     /// The loop of [`PairTerm::add_pairs`] with diffusion from a fluid particle `a`, for one
     /// material (not `SEVERAL`), over pairs of neighbours in two lanes (the same operations
-    /// in the same order, so the same result to the bit); returns the odd neighbour left
-    /// over, and any pair whose hydrostatic difference needs `powf`, to the scalar loop.
+    /// in the same order, so the same result to the bit); returns what is left for the
+    /// scalar loop: the odd neighbour, or everything from the first pair whose hydrostatic
+    /// difference needs `powf`.
     #[inline(always)]
     fn diffuse_two_at_a_time<'n, 'r>(
         &self,

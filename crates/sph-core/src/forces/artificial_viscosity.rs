@@ -82,9 +82,10 @@ impl<const SEVERAL: bool> Viscosity<SEVERAL> {
 }
 
 impl<const SEVERAL: bool> Viscosity<SEVERAL> {
-    /// The loop of [`PairTerm::add_pairs`] for one material (not `SEVERAL`) over pairs of neighbours, each
-    /// pair's `Pi_ab` in two lanes (the same operations in the same order, so the same
-    /// result to the bit); returns the odd neighbour left over.
+    /// The loop of [`PairTerm::add_pairs`] for one material (not `SEVERAL`) over pairs of
+    /// neighbours, the two `Pi_ab` in two lanes (the same operations in the same order, so
+    /// the same result to the bit); returns the odd neighbour left over, for the scalar
+    /// loop.
     #[inline(always)]
     fn add_two_at_a_time<'n, 'r, V: Vector>(
         &self,
