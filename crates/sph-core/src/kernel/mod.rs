@@ -108,7 +108,7 @@ impl<S: KernelShape> Kernel<S> {
     /// [`Self::grad_factor`] of two distances at once, in the lanes of one vector (the
     /// same result to the bit).
     #[inline(always)]
-    pub fn grad_factor_x2(&self, r: wide::f64x2) -> wide::f64x2 {
+    pub(crate) fn grad_factor_x2(&self, r: wide::f64x2) -> wide::f64x2 {
         use wide::f64x2;
         let q = r * f64x2::splat(self.inv_h);
         let inside = q.simd_lt(f64x2::splat(S::SUPPORT)) & q.simd_gt(f64x2::ZERO);
