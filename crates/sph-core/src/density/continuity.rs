@@ -411,7 +411,7 @@ impl Hydrostatic {
 
     /// [`Self::pair`] of two `x` at once by the series, or `None` when a lane needs `powf`.
     #[inline(always)]
-    pub fn pair_x2(&self, x: f64x2) -> Option<(f64x2, f64x2)> {
+    pub(crate) fn pair_x2(&self, x: f64x2) -> Option<(f64x2, f64x2)> {
         if !x.abs().simd_lt(f64x2::splat(1e-3)).all() {
             return None;
         }
