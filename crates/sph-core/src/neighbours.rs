@@ -35,6 +35,8 @@ pub struct NeighbourGrid<V: Vector> {
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
+    /// Each particle's place among the particles of its cell (the sort's scratch).
+    rank: Vec<u32>,
     /// The most particles in one cell.
     max_in_cell: u32,
     radius: f64,
@@ -59,6 +61,7 @@ impl<V: Vector> NeighbourGrid<V> {
             cell_start: Vec::new(),
             sorted: Vec::new(),
             cell_of: Vec::new(),
+            rank: Vec::new(),
             max_in_cell: 0,
             radius,
             domain,
@@ -111,6 +114,12 @@ impl<V: Vector> NeighbourGrid<V> {
 
     /// Rebuilds the grid for `pos`. Allocates only when the particle or cell count grows.
     pub fn build(&mut self, pos: &[V]) {
+        self.build_beside(pos, || {});
+    }
+
+    /// [`Self::build`], running `beside` on another worker while the counting sort, which is
+    /// serial, runs on this one.
+    pub(crate) fn build_beside(&mut self, pos: &[V], beside: impl FnOnce() + Send) {
         let n = pos.len();
         let (mut lo, mut hi, outside) = self.bounds(pos);
         self.outside = outside;
@@ -197,32 +206,41 @@ impl<V: Vector> NeighbourGrid<V> {
         );
         self.cell_of = cell_of;
         self.cell_start = cell_start;
-        // Counting sort in place: counts, then their running sum (each cell's end), then a
-        // fill from the back that moves each cell's end down to its start and lists its
-        // particles in increasing index order.
+        rayon::join(|| self.sort_by_cell(n, n_cells), beside);
+    }
+
+    /// The counting sort of [`Self::build`] on the cells in `cell_of`.
+    fn sort_by_cell(&mut self, n: usize, n_cells: usize) {
+        // Counting sort: each particle's rank in its cell while the cells are counted, the
+        // counts' exclusive running sum (each cell's start), then a fill with no chain from
+        // one particle to the next (rank order is index order, so each cell lists its
+        // particles in increasing index).
         // (Through local slices: writes through `self`'s vectors would make the compiler
         // reload their pointers and lengths at every particle.)
         self.sorted.resize(n, 0);
-        let (cell_start, sorted, cell_of) = (
+        self.rank.resize(n, 0);
+        let (cell_start, sorted, cell_of, rank) = (
             &mut self.cell_start[..],
             &mut self.sorted[..],
             &self.cell_of[..],
+            &mut self.rank[..],
         );
-        for &c in cell_of {
-            cell_start[c as usize] += 1;
+        for (r, &c) in rank.iter_mut().zip(cell_of) {
+            let count = &mut cell_start[c as usize];
+            *r = *count;
+            *count += 1;
         }
-        let (mut max, mut end) = (0, 0);
-        for start in &mut cell_start[..n_cells] {
-            max = max.max(*start);
-            end += *start;
-            *start = end;
+        let (mut max, mut start) = (0, 0);
+        for s in &mut cell_start[..n_cells] {
+            let count = *s;
+            max = max.max(count);
+            *s = start;
+            start += count;
         }
         self.max_in_cell = max;
         cell_start[n_cells] = n as u32;
-        for (i, &c) in cell_of.iter().enumerate().rev() {
-            let start = &mut cell_start[c as usize];
-            *start -= 1;
-            sorted[*start as usize] = i as u32;
+        for (i, (&c, &r)) in cell_of.iter().zip(&*rank).enumerate() {
+            sorted[(cell_start[c as usize] + r) as usize] = i as u32;
         }
     }
 
@@ -927,6 +945,28 @@ mod tests {
         let set: BTreeSet<u32> = rank.iter().copied().collect();
         assert_eq!(set.len(), 50);
         assert_eq!(*set.iter().max().unwrap(), 49);
+    }
+
+    #[test]
+    fn each_cell_lists_its_own_particles_once_in_increasing_index() {
+        // 400 points in a 0.2 x 0.2 box, cells of 0.05: about 16 to a cell.
+        let pos: Vec<DVec2> = (0..400)
+            .map(|i| DVec2::new((i * 37 % 400) as f64 * 5e-4, (i * 11 % 400) as f64 * 5e-4))
+            .collect();
+        let mut g = NeighbourGrid::new(0.1, None);
+        g.build(&pos);
+        assert!(g.max_in_cell >= 8, "{} at most in a cell", g.max_in_cell);
+        let mut seen = vec![false; pos.len()];
+        for c in 0..g.cell_start.len() - 1 {
+            let list = &g.sorted[g.cell_start[c] as usize..g.cell_start[c + 1] as usize];
+            assert!(list.windows(2).all(|w| w[0] < w[1]), "cell {c}: {list:?}");
+            for &i in list {
+                let i = i as usize;
+                assert_eq!(g.cell_index(g.cell_coords(pos[i])), c, "particle {i}");
+                assert!(!std::mem::replace(&mut seen[i], true), "particle {i} twice");
+            }
+        }
+        assert!(seen.iter().all(|s| *s), "a particle in no cell");
     }
 
     #[test]

@@ -413,20 +413,18 @@ pub fn scatter<V: Vector>(
 }
 
 /// Rebuilds the cell grid on the current positions and zeroes the rate accumulators.
+///
+/// The zeroing runs on another worker beside the build's counting sort, which is serial.
 pub fn build_neighbours<V: Vector>(
     mut parts: ResMut<Particles<V>>,
     mut grid: ResMut<NeighbourGrid<V>>,
 ) {
-    grid.build(&parts.pos);
     let p = &mut *parts;
-    p.acc
-        .par_iter_mut()
-        .with_min_len(4096)
-        .for_each(|a| *a = V::ZERO);
-    p.drho
-        .par_iter_mut()
-        .with_min_len(4096)
-        .for_each(|d| *d = 0.0);
+    let (pos, acc, drho) = (&p.pos, &mut p.acc, &mut p.drho);
+    grid.build_beside(pos, || {
+        acc.fill(V::ZERO);
+        drho.fill(0.0);
+    });
 }
 
 #[cfg(test)]
