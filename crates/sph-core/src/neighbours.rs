@@ -194,12 +194,20 @@ impl<V: Vector> NeighbourGrid<V> {
                 cell_start.resize(n_cells + 1, 0);
             },
             || {
+                let open = (!per.any()).then(|| OpenCells::of(this));
                 cell_of
                     .par_chunks_mut(CHUNK)
                     .zip(pos.par_chunks(CHUNK))
-                    .for_each(|(cells, pos)| {
-                        for (c, x) in cells.iter_mut().zip(pos) {
-                            *c = this.cell_index(this.cell_coords(*x)) as u32;
+                    .for_each(|(cells, pos)| match open {
+                        Some(open) => {
+                            for (c, x) in cells.iter_mut().zip(pos) {
+                                *c = open.index(*x);
+                            }
+                        }
+                        None => {
+                            for (c, x) in cells.iter_mut().zip(pos) {
+                                *c = this.cell_index(this.cell_coords(*x)) as u32;
+                            }
                         }
                     })
             },
@@ -244,23 +252,32 @@ impl<V: Vector> NeighbourGrid<V> {
         }
     }
 
-    /// The bounding box of `pos` and the number of positions outside the nominal domain, in
-    /// one parallel pass (a point at the origin when `pos` is empty).
+    /// The bounding box of `pos` (a point at the origin when `pos` is empty) and the number of
+    /// positions outside the nominal domain. The count takes a second pass only when some
+    /// position may be outside: one that is not finite (which the box leaves out), or a box
+    /// that passes the domain along an axis that is not periodic.
     fn bounds(&self, pos: &[V]) -> (V, V, usize) {
         let Some(&first) = pos.first() else {
             return (V::ZERO, V::ZERO, 0);
         };
-        let start = || (first, first, 0);
-        pos.par_iter()
+        let start = || (first, first, true);
+        let (lo, hi, finite) = pos
+            .par_iter()
             .with_min_len(4096)
-            .fold(start, |(lo, hi, out), x| {
-                (
-                    lo.min(*x),
-                    hi.max(*x),
-                    out + usize::from(!self.in_domain(*x)),
-                )
+            .fold(start, |(lo, hi, finite), x| {
+                (lo.min(*x), hi.max(*x), finite & x.is_finite())
             })
-            .reduce(start, |a, b| (a.0.min(b.0), a.1.max(b.1), a.2 + b.2))
+            .reduce(start, |a, b| (a.0.min(b.0), a.1.max(b.1), a.2 & b.2));
+        let inside = finite && self.in_domain(lo) && self.in_domain(hi);
+        let outside = if inside {
+            0
+        } else {
+            pos.par_iter()
+                .with_min_len(4096)
+                .filter(|x| !self.in_domain(**x))
+                .count()
+        };
+        (lo, hi, outside)
     }
 
     #[inline(always)]
@@ -523,6 +540,46 @@ impl<V: Vector> NeighbourGrid<V> {
             rank[range.start + k] = range.start as u32 + counts[c];
             counts[c] += 1;
         }
+    }
+}
+
+/// The cell of a point on a grid with no periodic axis, as [`NeighbourGrid::cell_coords`] and
+/// [`NeighbourGrid::cell_index`] give it, in straight-line code: the clamp to the border cells
+/// is done in floating point (`f.max(0).min(last)` truncates to the same cell as truncating
+/// first and clamping after, a NaN included, which `max` takes to 0), so the conversion needs
+/// no range checks and the loop over particles no branches.
+#[derive(Clone, Copy, Debug)]
+struct OpenCells {
+    origin: [f64; 3],
+    inv_cell: [f64; 3],
+    /// The last cell along each axis, `dims[a] - 1`.
+    last: [f64; 3],
+    /// `1, dims[0], dims[0] dims[1]`.
+    stride: [u32; 3],
+}
+
+impl OpenCells {
+    fn of<V: Vector>(g: &NeighbourGrid<V>) -> Self {
+        let mut origin = [0.0; 3];
+        for (a, o) in origin.iter_mut().enumerate().take(V::DIM) {
+            *o = g.origin.get(a);
+        }
+        OpenCells {
+            origin,
+            inv_cell: g.inv_cell,
+            last: g.dims.map(|d| (d - 1) as f64),
+            stride: [1, g.dims[0] as u32, (g.dims[0] * g.dims[1]) as u32],
+        }
+    }
+
+    #[inline(always)]
+    fn index<V: Vector>(&self, x: V) -> u32 {
+        let mut index = 0;
+        for a in 0..V::DIM {
+            let f = (x.get(a) - self.origin[a]) * self.inv_cell[a];
+            index += f.max(0.0).min(self.last[a]) as u32 * self.stride[a];
+        }
+        index
     }
 }
 
@@ -931,6 +988,14 @@ mod tests {
         let mut found = vec![];
         g.for_each_neighbour(&pos, 1, |b, _, _| found.push(b));
         assert_eq!(found, vec![2]);
+        // Inside the domain: none outside; a position that is not finite is outside, though
+        // the bounding box leaves it out.
+        let mut inside = vec![DVec2::splat(0.25), DVec2::splat(0.75)];
+        g.build(&inside);
+        assert_eq!(g.outside(), 0);
+        inside.push(DVec2::new(f64::NAN, 0.5));
+        g.build(&inside);
+        assert_eq!(g.outside(), 1);
     }
 
     #[test]
