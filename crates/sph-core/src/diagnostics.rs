@@ -5,7 +5,7 @@
 //! `|v| > c0` (the weakly compressible assumption, Mach < 0.1, is then lost by far), or when
 //! `rho / rho0` leaves `[0.5, 2]`. Wall particles are checked for their density.
 
-use crate::material::Materials;
+use crate::material::{Material, Materials};
 use crate::particles::Particles;
 use crate::simulation::SimClock;
 use crate::vector::Vector;
@@ -113,25 +113,17 @@ pub fn check_divergence<V: Vector>(
     const CHUNK: usize = 4096;
     let scan = |k: usize| -> (f64, f64, Option<usize>) {
         let range = k * CHUNK..((k + 1) * CHUNK).min(parts.len());
-        let (mut deviation, mut mach2, mut bad) = (0.0f64, 0.0f64, false);
-        for i in range.clone() {
-            let m = &materials.0[parts.material_of(i)];
-            let ratio = parts.rho[i] / m.rest_density;
-            bad |= !(lo..=hi).contains(&ratio);
-            if i < nf {
-                let v2 = parts.vel[i].length_squared();
-                let c2 = m.sound_speed * m.sound_speed;
-                bad |= !parts.pos[i].is_finite() || !v2.is_finite() || v2 > c2;
-                let (d, q) = ((ratio - 1.0).abs(), v2 / c2);
-                // Plain comparisons: a NaN fails above and is not needed here.
-                if d > deviation {
-                    deviation = d;
-                }
-                if q > mach2 {
-                    mach2 = q;
-                }
-            }
-        }
+        let split = range.end.min(nf).max(range.start);
+        let (fluid, walls) = (range.start..split, split..range.end);
+        // One material: its constants stay in registers through the loop.
+        let (deviation, mach2, bad) = if parts.material.is_empty() {
+            let m = &materials.0[0];
+            scan_chunk(&parts, fluid, walls, |_| m)
+        } else {
+            scan_chunk(&parts, fluid, walls, |i| {
+                &materials.0[parts.material[i] as usize]
+            })
+        };
         let first = if bad {
             range.into_iter().find(|&i| check(i).is_some())
         } else {
@@ -169,6 +161,44 @@ pub fn check_divergence<V: Vector>(
     }
 }
 
+/// The scan of [`check_divergence`] over the fluid particles `fluid` and the walls `walls`
+/// (consecutive index ranges), each particle of material `material(i)`: the largest
+/// `|rho/rho0 - 1|` and `(|v|/c0)^2` of the fluid, and whether any particle fails a test.
+#[inline(always)]
+fn scan_chunk<'m, V: Vector>(
+    parts: &Particles<V>,
+    fluid: std::ops::Range<usize>,
+    walls: std::ops::Range<usize>,
+    material: impl Fn(usize) -> &'m Material,
+) -> (f64, f64, bool) {
+    let (lo, hi) = DENSITY_RATIO_RANGE;
+    let (mut deviation, mut mach2, mut bad) = (0.0f64, 0.0f64, false);
+    let start = fluid.start;
+    let states = parts.rho[fluid.clone()]
+        .iter()
+        .zip(&parts.vel[fluid.clone()])
+        .zip(&parts.pos[fluid]);
+    for (k, ((rho, v), x)) in states.enumerate() {
+        let m = material(start + k);
+        let ratio = rho / m.rest_density;
+        let v2 = v.length_squared();
+        let c2 = m.sound_speed * m.sound_speed;
+        bad |= !(lo..=hi).contains(&ratio) | !x.is_finite() | !v2.is_finite() | (v2 > c2);
+        let (d, q) = ((ratio - 1.0).abs(), v2 / c2);
+        // Plain comparisons: a NaN fails above and is not needed here.
+        if d > deviation {
+            deviation = d;
+        }
+        if q > mach2 {
+            mach2 = q;
+        }
+    }
+    for (k, rho) in parts.rho[walls.clone()].iter().enumerate() {
+        bad |= !(lo..=hi).contains(&(rho / material(walls.start + k).rest_density));
+    }
+    (deviation, mach2, bad)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -189,7 +219,11 @@ mod tests {
         spoil(&mut p);
         let mut world = World::new();
         world.insert_resource(p);
-        world.insert_resource(Materials(vec![Material::new(1000.0, 10.0)]));
+        // Material 1 is used only where `spoil` sets `material`.
+        world.insert_resource(Materials(vec![
+            Material::new(1000.0, 10.0),
+            Material::new(3000.0, 20.0),
+        ]));
         world.insert_resource(SimClock::default());
         world.insert_resource(RunStatus::default());
         world.insert_resource(Compressibility::default());
@@ -231,5 +265,24 @@ mod tests {
         assert_eq!((d.particle, d.kind), (11_000, "wall"));
         let (status, _) = check(|p| p.pos[4_100] = DVec2::new(f64::NAN, 0.0));
         assert_eq!(status.expect("diverged").quantity, "position");
+    }
+
+    #[test]
+    fn each_particle_is_checked_against_its_own_material() {
+        let (status, stats) = check(|p| {
+            p.material = vec![0; 12_000];
+            (p.material[3], p.rho[3], p.vel[3]) = (1, 3000.0, DVec2::new(15.0, 0.0));
+        });
+        assert!(status.is_none(), "{status:?}");
+        assert!((stats.max_mach - 0.75).abs() < 1e-12);
+        let (status, _) = check(|p| {
+            p.material = vec![0; 12_000];
+            p.material[10_500] = 1;
+        });
+        let d = status.expect("diverged");
+        assert_eq!(
+            (d.particle, d.kind, d.quantity),
+            (10_500, "wall", "density ratio rho/rho0")
+        );
     }
 }
