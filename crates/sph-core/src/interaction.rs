@@ -11,10 +11,11 @@
 //! plug-in terms). Built-in and user terms take the same path:
 //! [`SimBuilder::add_pair_term`](crate::builder::SimBuilder::add_pair_term).
 //!
-//! Terms read the state at the start of the evaluation and add to `a`'s acceleration and
-//! density rate; the pass adds the sums to [`Particles::acc`] and [`Particles::drho`] after
-//! the sweep, so terms see no partial results. Buffers keep their capacity from step to
-//! step: the pass allocates nothing in steady state.
+//! Terms read the state at the start of the evaluation and give `a`'s share of the
+//! acceleration and density rate; the pass adds each particle's share straight to
+//! [`Particles::acc`] and [`Particles::drho`], which it holds for the sweep (terms see them
+//! empty, so no term reads a partial sum). Buffers keep their capacity from step to step:
+//! the pass allocates nothing in steady state.
 //!
 //! **Each pair once.** The terms of Newton's third law kind (the built-in ones) are
 //! antisymmetric or symmetric in `a` and `b`: what `b` gives `a` and what `a` gives `b`
@@ -211,7 +212,8 @@ pub trait PairTerm<V: Vector>: Send + Sync + 'static {
     fn prepare(&mut self, _parts: &Particles<V>) {}
 
     /// Adds the contribution of the neighbours `nbrs` (all of them, in the grid's order) to
-    /// particle `a` (fluid or wall) into `sum`.
+    /// particle `a` (fluid or wall) into `sum`. `parts.acc` and `parts.drho` are empty here:
+    /// the pass is adding to them.
     fn add(&self, parts: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>);
 
     /// Whether the term adds anything for a pair of two walls in this evaluation (called
@@ -268,8 +270,6 @@ pub struct PairTerms<V: Vector> {
     passes: [Vec<Box<dyn PairTerm<V>>>; 2],
     /// Work buffers: one per block of particles, or one per stripe; never shrinks.
     blocks: Vec<Block<V>>,
-    /// The sums of every particle; zero between passes.
-    sums: Vec<PairSum<V>>,
     /// Whether the last sweep of each pass visited each pair once.
     once: [bool; 2],
 }
@@ -425,30 +425,70 @@ impl<V: Vector> Block<V> {
     }
 }
 
-/// The sums of all particles, shared by the stripes of one colour of a sweep of each pair
-/// once.
-struct SharedSums<V: Vector>(*mut PairSum<V>, usize);
+/// The rates the pass adds to ([`Particles::acc`], fluid only, and [`Particles::drho`] when
+/// in use), shared by the workers of a sweep.
+struct SharedRates<V: Vector> {
+    acc: *mut V,
+    n_fluid: usize,
+    /// Null when the density rate is not in use.
+    drho: *mut f64,
+    n: usize,
+}
 
-// SAFETY: the pointer is only written through `SharedSums::add`, whose callers guarantee
+// SAFETY: the pointers are only written through `SharedRates::add`, whose callers guarantee
 // that no two threads add to the same particle at once (see `pair_pass`).
-unsafe impl<V: Vector> Sync for SharedSums<V> {}
-unsafe impl<V: Vector> Send for SharedSums<V> {}
+unsafe impl<V: Vector> Sync for SharedRates<V> {}
+unsafe impl<V: Vector> Send for SharedRates<V> {}
 
-impl<V: Vector> SharedSums<V> {
-    /// Adds `s` to the sum of particle `i`.
+impl<V: Vector> SharedRates<V> {
+    /// Points at `acc` (`n_fluid` long) and `drho` (empty, or as long as the particles).
+    fn of(acc: &mut [V], drho: &mut [f64], n: usize) -> Self {
+        assert!(acc.len() <= n && (drho.is_empty() || drho.len() == n));
+        SharedRates {
+            acc: acc.as_mut_ptr(),
+            n_fluid: acc.len(),
+            drho: if drho.is_empty() {
+                std::ptr::null_mut()
+            } else {
+                drho.as_mut_ptr()
+            },
+            n,
+        }
+    }
+
+    /// Whether the density rate is in use (the `DRHO` that [`Self::add`] must be given).
+    fn has_drho(&self) -> bool {
+        !self.drho.is_null()
+    }
+
+    /// Adds `s` to the rates of particle `i`: its acceleration if it is fluid, its density
+    /// rate if `DRHO`.
     ///
     /// # Safety
-    /// No other thread may read or write the sum of `i` during the call.
+    /// `i` must be below the particle count, `DRHO` must be [`Self::has_drho`], and no other
+    /// thread may read or write the rates of `i` during the call.
     #[inline(always)]
-    unsafe fn add(&self, i: usize, s: PairSum<V>) {
-        assert!(i < self.1);
-        // SAFETY: in bounds (checked), and exclusive by the caller's guarantee.
-        unsafe { *self.0.add(i) += s };
+    unsafe fn add<const DRHO: bool>(&self, i: usize, s: PairSum<V>) {
+        debug_assert!(i < self.n && DRHO == self.has_drho());
+        // SAFETY: in bounds (`acc` is `n_fluid` long, `drho` `n`) and exclusive, by the
+        // caller's guarantee.
+        unsafe {
+            if i < self.n_fluid {
+                *self.acc.add(i) += s.acc;
+            }
+            if DRHO {
+                *self.drho.add(i) += s.drho;
+            }
+        }
     }
 }
 
 /// Sums every [`PairTerm`] of pass `PASS` (a [`PairStage`]) over the neighbours of every
-/// particle, then adds the sums to the accelerations and density rates.
+/// particle into the accelerations and density rates.
+///
+/// The rates are taken out of `parts` for the sweep (the terms see `acc` and `drho` empty)
+/// and each particle's share is added to them directly: what each particle gets is summed
+/// in the grid's order, so the result is the same for any number of threads.
 pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
     mut parts: ResMut<Particles<V>>,
     mut terms: ResMut<PairTerms<V>>,
@@ -460,6 +500,11 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
         t.prepare(&parts);
     }
     let n = parts.len();
+    let (mut acc, mut drho) = (
+        std::mem::take(&mut parts.acc),
+        std::mem::take(&mut parts.drho),
+    );
+    let rates = SharedRates::of(&mut acc, &mut drho, n);
     let p = &*parts;
     let list = &terms.passes[PASS];
     // The grid indexes these particles (the scan below relies on it).
@@ -470,9 +515,6 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
     );
     let r2max = grid.radius() * grid.radius();
     let eta2 = 0.01 * kernel.h() * kernel.h();
-    // Zero between passes (the adds at the end reset them); only new particles' sums are
-    // written here.
-    terms.sums.resize(n, PairSum::default());
     // Walls see only fluid neighbours when no term needs a wall-wall pair.
     let wall_pairs = list.iter().any(|t| t.wall_pairs());
     let nf = p.n_fluid;
@@ -485,7 +527,6 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
         if terms.blocks.len() < stripes {
             terms.blocks.resize_with(stripes, Block::default);
         }
-        let sums = SharedSums(terms.sums.as_mut_ptr(), n);
         let room = grid.max_candidates().next_power_of_two();
         // Stripe s adds only to its own particles and the next stripe's, so stripes of one
         // colour never add to the same particle.
@@ -533,12 +574,20 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                         for t in list {
                             t.add_pairs(p, a, nbrs, &mut sum, reaction);
                         }
-                        // SAFETY: `a` lies in stripe s and every neighbour in s or s + 1;
-                        // the other stripes of this colour are two or more apart.
+                        // SAFETY: the grid's indices are below `n` (checked above); `a`
+                        // lies in stripe s and every neighbour in s or s + 1, and the other
+                        // stripes of this colour are two or more apart.
                         unsafe {
-                            sums.add(a, sum);
-                            for (nb, r) in nbrs.iter().zip(reaction.iter()) {
-                                sums.add(nb.b, *r);
+                            if rates.has_drho() {
+                                rates.add::<true>(a, sum);
+                                for (nb, r) in nbrs.iter().zip(reaction.iter()) {
+                                    rates.add::<true>(nb.b, *r);
+                                }
+                            } else {
+                                rates.add::<false>(a, sum);
+                                for (nb, r) in nbrs.iter().zip(reaction.iter()) {
+                                    rates.add::<false>(nb.b, *r);
+                                }
                             }
                         }
                     });
@@ -549,56 +598,28 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
         if terms.blocks.len() < blocks {
             terms.blocks.resize_with(blocks, Block::default);
         }
-        terms
-            .sums
-            .par_chunks_mut(BLOCK)
-            .zip(terms.blocks[..blocks].par_iter_mut())
+        terms.blocks[..blocks]
+            .par_iter_mut()
             .enumerate()
-            .for_each(|(k, (sums, block))| {
-                for (a, sum) in (k * BLOCK..).zip(sums) {
+            .for_each(|(k, block)| {
+                for a in k * BLOCK..((k + 1) * BLOCK).min(n) {
                     let count = block.collect(&grid, &p.pos, (a, bmax(a)), r2max);
                     let nbrs = &mut block.nbrs[..count];
                     complete_all::<V, K, false>(nbrs, &mut [], &kernel, eta2, (&p.vel, p.vel[a]));
+                    let mut sum = PairSum::default();
                     for t in list {
-                        t.add(p, a, nbrs, sum);
+                        t.add(p, a, nbrs, &mut sum);
+                    }
+                    // SAFETY: `a < n`, and each block adds only to its own particles.
+                    unsafe {
+                        if rates.has_drho() {
+                            rates.add::<true>(a, sum);
+                        } else {
+                            rates.add::<false>(a, sum);
+                        }
                     }
                 }
             });
     }
-    add_sums(&mut parts, &mut terms.sums);
-}
-
-/// Adds the sums of a pass to the accelerations (fluid only: the array holds no walls) and
-/// density rates (when in use), and zeroes them for the next pass, in one parallel sweep.
-fn add_sums<V: Vector>(p: &mut Particles<V>, sums: &mut [PairSum<V>]) {
-    const MIN_LEN: usize = 4096;
-    let (fluid, walls) = sums.split_at_mut(p.acc.len());
-    if p.drho.is_empty() {
-        (fluid.par_iter_mut(), p.acc.par_iter_mut())
-            .into_par_iter()
-            .with_min_len(MIN_LEN)
-            .for_each(|(s, a)| *a += std::mem::take(s).acc);
-        walls
-            .par_iter_mut()
-            .with_min_len(MIN_LEN)
-            .for_each(|s| *s = PairSum::default());
-    } else {
-        let (fluid_drho, wall_drho) = p.drho.split_at_mut(p.acc.len());
-        (
-            fluid.par_iter_mut(),
-            p.acc.par_iter_mut(),
-            fluid_drho.par_iter_mut(),
-        )
-            .into_par_iter()
-            .with_min_len(MIN_LEN)
-            .for_each(|(s, a, d)| {
-                let s = std::mem::take(s);
-                *a += s.acc;
-                *d += s.drho;
-            });
-        (walls.par_iter_mut(), wall_drho.par_iter_mut())
-            .into_par_iter()
-            .with_min_len(MIN_LEN)
-            .for_each(|(s, d)| *d += std::mem::take(s).drho);
-    }
+    (parts.acc, parts.drho) = (acc, drho);
 }
