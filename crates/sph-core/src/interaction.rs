@@ -43,6 +43,7 @@ use crate::particles::Particles;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
+use std::sync::Mutex;
 
 /// One neighbour `b` of the particle being summed.
 #[derive(Clone, Copy, Debug)]
@@ -268,8 +269,9 @@ pub enum PairStage {
 #[derive(Resource, Default)]
 pub struct PairTerms<V: Vector> {
     passes: [Vec<Box<dyn PairTerm<V>>>; 2],
-    /// Work buffers: one per block of particles, or one per stripe; never shrinks.
-    blocks: Vec<Block<V>>,
+    /// Work buffers: one per worker of the pool (and one for a caller outside it); never
+    /// shrinks.
+    blocks: Vec<Mutex<Block<V>>>,
     /// Whether the last sweep of each pass visited each pair once.
     once: [bool; 2],
 }
@@ -523,23 +525,31 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
         .stripes()
         .filter(|&s| s >= MIN_STRIPES && terms.symmetric(PASS));
     terms.once[PASS] = stripes.is_some();
+    // One buffer per worker: a task locks its worker's, which no other task holds (a
+    // worker runs one task at a time, and the terms start no parallel work).
+    let workers = rayon::current_num_threads() + 1;
+    if terms.blocks.len() < workers {
+        terms.blocks.resize_with(workers, Mutex::default);
+    }
+    let blocks = &terms.blocks[..workers];
+    let block_of_worker = || {
+        let w = rayon::current_thread_index().unwrap_or(workers - 1);
+        blocks[w.min(workers - 1)]
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    };
     if let Some(stripes) = stripes {
-        if terms.blocks.len() < stripes {
-            terms.blocks.resize_with(stripes, Block::default);
-        }
         let room = grid.max_candidates().next_power_of_two();
         // Stripe s adds only to its own particles and the next stripe's, so stripes of one
         // colour never add to the same particle.
         for colour in 0..2 {
-            terms.blocks[..stripes]
-                .par_chunks_mut(2)
+            (colour..stripes)
+                .into_par_iter()
+                .step_by(2)
                 .with_max_len(1)
-                .enumerate()
-                .for_each(|(j, pair)| {
-                    let Some(block) = pair.get_mut(colour) else {
-                        return;
-                    };
-                    let s = 2 * j + colour;
+                .for_each(|s| {
+                    let mut block = block_of_worker();
+                    let block = &mut *block;
                     // Room for every candidate, grown in powers of two as the densest
                     // cell fills up (rarely, after the first steps).
                     if block.nbrs.len() < room {
@@ -594,14 +604,11 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                 });
         }
     } else {
-        let blocks = n.div_ceil(BLOCK);
-        if terms.blocks.len() < blocks {
-            terms.blocks.resize_with(blocks, Block::default);
-        }
-        terms.blocks[..blocks]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(k, block)| {
+        (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .with_max_len(1)
+            .for_each(|k| {
+                let mut block = block_of_worker();
                 for a in k * BLOCK..((k + 1) * BLOCK).min(n) {
                     let count = block.collect(&grid, &p.pos, (a, bmax(a)), r2max);
                     let nbrs = &mut block.nbrs[..count];
