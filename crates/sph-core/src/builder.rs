@@ -528,42 +528,65 @@ impl<V: Vector> SimBuilder<V> {
                 (None, None) => rho0,
             }
         };
-        let mut id = 0u32;
+        // Spawned in batches, one per set of components, each particle with all of its
+        // components at once: every batch fills one table reserved to its exact size.
+        // (Spawned one at a time with the marker inserted after, each particle would move
+        // between tables, and the tables, which never shrink, would keep up to twice the
+        // room they need: 216 bytes a particle more at 23k particles, by massif.)
         let fluid = std::mem::take(&mut self.fluid);
         let walls = std::mem::take(&mut self.walls);
-        for (list, is_fluid) in [(&fluid, true), (&walls, false)] {
-            for p in list {
-                let m = usize::from(p.material);
-                let rho = density(p);
-                let mut e = self.world.spawn((
-                    Position(p.pos),
-                    Velocity(p.vel),
-                    Mass(materials[m].rest_density * volume),
-                    Density(rho),
-                    Pressure(0.0),
-                    ParticleId(id),
-                    Slot(u32::MAX),
-                ));
-                id += 1;
-                if is_fluid {
-                    e.insert(Fluid);
-                    if several {
-                        e.insert(MaterialId(p.material));
-                    }
-                    for f in &self.fluid_extra {
-                        f(&mut e);
-                    }
-                } else {
-                    e.insert(Wall);
-                    if let Some(motion) = p.motion {
-                        e.insert(WallMotion {
-                            motion,
-                            origin: p.pos,
-                        });
-                    }
-                    for f in &self.wall_extra {
-                        f(&mut e);
-                    }
+        let n_fluid = fluid.len() as u32;
+        let base = |p: &ParticleInit<V>, id: u32| {
+            let m = usize::from(p.material);
+            (
+                Position(p.pos),
+                Velocity(p.vel),
+                Mass(materials[m].rest_density * volume),
+                Density(density(p)),
+                Pressure(0.0),
+                ParticleId(id),
+                Slot(u32::MAX),
+            )
+        };
+        let fluid_entities: Vec<Entity> = if several {
+            let batch: Vec<_> = (0u32..)
+                .zip(fluid.iter().copied())
+                .map(|(id, p)| (base(&p, id), Fluid, MaterialId(p.material)))
+                .collect();
+            self.world.spawn_batch(batch).collect()
+        } else {
+            let batch: Vec<_> = (0u32..)
+                .zip(fluid.iter().copied())
+                .map(|(id, p)| (base(&p, id), Fluid))
+                .collect();
+            self.world.spawn_batch(batch).collect()
+        };
+        let still: Vec<_> = (n_fluid..)
+            .zip(walls.iter().copied())
+            .filter(|(_, p)| p.motion.is_none())
+            .map(|(id, p)| (base(&p, id), Wall))
+            .collect();
+        let moving: Vec<_> = (n_fluid..)
+            .zip(walls.iter().copied())
+            .filter_map(|(id, p)| {
+                let motion = p.motion?;
+                let origin = p.pos;
+                Some((base(&p, id), Wall, WallMotion { motion, origin }))
+            })
+            .collect();
+        let mut wall_entities: Vec<Entity> = self.world.spawn_batch(still).collect();
+        wall_entities.extend(self.world.spawn_batch(moving));
+        for (entities, extra) in [
+            (fluid_entities, &self.fluid_extra),
+            (wall_entities, &self.wall_extra),
+        ] {
+            if extra.is_empty() {
+                continue;
+            }
+            for e in entities {
+                let mut e = self.world.entity_mut(e);
+                for f in extra {
+                    f(&mut e);
                 }
             }
         }
