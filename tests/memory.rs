@@ -1,28 +1,82 @@
-//! Memory per particle of the shipped 2D dam break, as `sph inspect` reports it (issue 6:
-//! at most 150 bytes): the components each particle carries plus the contiguous arrays.
+//! Memory per particle (issue 6: at most 150 bytes for the 2D dam break, as `sph inspect`
+//! reports it). Two figures: the bytes of the components and the contiguous arrays, which
+//! `sph inspect` itemises, and the heap the simulation holds after its first step, measured
+//! by counting every allocation (`sph_cli::heap`, installed here as in the `sph` command),
+//! which also holds the ECS's records of each entity, the neighbour grid, the buffers of the
+//! pair terms and the integrator, and the schedules.
 
+use sph_cli::heap::{CountingAllocator, live_bytes};
 use sph_scene::{AnySimulation, BuildOptions};
 use sph_validate::support::scene;
+use std::sync::Mutex;
 
-#[test]
-fn the_shipped_dam_break_holds_at_most_150_bytes_per_particle() {
-    let s = scene("dam_break_2d.ron", &[]);
+#[global_allocator]
+static HEAP: CountingAllocator = CountingAllocator;
+
+/// Held while measuring, so that tests run as threads of one process (`cargo test`) do not
+/// count each other's allocations.
+static MEASURING: Mutex<()> = Mutex::new(());
+
+/// The dam break with `overrides`: (heap held after the first step, bytes in components
+/// and arrays), both per particle, and the particle count.
+fn dam_break(overrides: &[&str]) -> (f64, f64, usize) {
+    let s = scene("dam_break_2d.ron", overrides);
+    let _alone = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
+    let before = live_bytes().expect("the counting allocator is installed");
     let AnySimulation::Two(mut sim) =
         sph_scene::build(&s, &BuildOptions::default()).expect("the dam break builds")
     else {
         unreachable!("the dam break is 2D")
     };
-    sim.initialize().expect("the initial state is sound");
-    let bytes = sim.bytes_per_particle();
+    sim.step().expect("the first step is sound");
+    let held = live_bytes().unwrap() - before;
+    let n = sim
+        .world()
+        .resource::<sph_core::particles::Particles<glam::DVec2>>()
+        .len();
     let columns = sim.array_columns();
-    assert!(
-        bytes <= 150.0,
-        "{bytes:.1} bytes per particle ({:.1} in components; arrays {columns:?})",
-        sim.component_bytes_per_particle()
-    );
     // The rates live in the arrays only, the state in components and arrays.
     let names: Vec<&str> = columns.iter().map(|(n, _)| *n).collect();
     for name in ["pos", "vel", "acc", "rho", "p", "drho"] {
         assert!(names.contains(&name), "{name} missing from {names:?}");
     }
+    let per = held as f64 / n as f64;
+    println!(
+        "{overrides:?}: {n} particles, heap held {per:.1} bytes a particle, components and arrays {:.1} (arrays {columns:?})",
+        sim.bytes_per_particle()
+    );
+    (per, sim.bytes_per_particle(), n)
+}
+
+#[test]
+#[ignore = "misses: the heap the shipped dam break holds after its first step, measured, is \
+            495 to 504 bytes a particle (4,418 particles, 2.1 MiB; session 14), against 147.6 \
+            in components and arrays. The rest: the ECS's change ticks (8 bytes a component) \
+            and entity records, the symplectic copies (40), the cell grid (23), the pair \
+            terms' factors (16), and fixed costs (schedules, probes) that weigh more on a \
+            small scene; see BENCHMARKS.md"]
+fn the_shipped_dam_break_holds_at_most_150_bytes_per_particle() {
+    let (heap, _, _) = dam_break(&[]);
+    assert!(heap <= 150.0, "{heap:.1} bytes per particle");
+}
+
+#[test]
+fn components_and_arrays_hold_at_most_150_bytes_per_particle() {
+    let (heap, bytes, _) = dam_break(&[]);
+    assert!(bytes <= 150.0, "{bytes:.1} bytes per particle");
+    // The measured heap holds the components and arrays, and more.
+    assert!(heap > bytes, "{heap:.1} against {bytes:.1}");
+}
+
+/// A guard on the measured figure at 23,018 particles with one force evaluation per step:
+/// 396 bytes a particle in session 14, bounded at 5 % above. It fails if the tables
+/// keep twice the room they need again (216 bytes a particle when particles were spawned
+/// one at a time with a marker inserted after), or if the pair pass's buffers grow with
+/// the particle count (47 bytes a particle when each stripe had its own).
+#[test]
+fn the_heap_held_at_20k_particles_stays_within_5_percent_of_its_measured_figure() {
+    let (heap, bytes, n) = dam_break(&["resolution.dx=0.01", "integrator=Leapfrog"]);
+    assert_eq!(n, 23_018);
+    assert!(heap <= 396.0 * 1.05, "{heap:.1} bytes per particle");
+    assert!(heap > bytes, "{heap:.1} against {bytes:.1}");
 }

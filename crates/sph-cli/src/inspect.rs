@@ -1,6 +1,6 @@
 //! `sph check` and `sph inspect`.
 
-use crate::{EXIT_OK, InspectArgs, SceneArgs, bad_input, load};
+use crate::{EXIT_OK, InspectArgs, SceneArgs, bad_input, heap, load};
 use sph_core::model::Registry;
 use sph_scene::{AnySimulation, BuildOptions, with_sim};
 
@@ -52,21 +52,29 @@ pub fn inspect(args: &InspectArgs, registry: &Registry) -> u8 {
     let opts = BuildOptions {
         run_dir: Some(std::env::temp_dir()),
     };
+    let before = heap::live_bytes();
     let mut sim = match sph_scene::build(&scene, &opts) {
         Ok(s) => s,
         Err(e) => return bad_input(e),
     };
     let (nf, nw) = counts(&sim);
-    print!("{}", report(&mut sim, nf, nw));
+    print!("{}", report(&mut sim, nf, nw, before));
     EXIT_OK
 }
 
-/// The text of `sph inspect`.
-pub fn report(sim: &mut AnySimulation, nf: usize, nw: usize) -> String {
+/// The text of `sph inspect`. `before`: the [live heap](heap::live_bytes) before the
+/// simulation was built; the report then takes the simulation's first step and gives the
+/// heap it holds by then.
+pub fn report(sim: &mut AnySimulation, nf: usize, nw: usize, before: Option<usize>) -> String {
     with_sim!(sim, s => {
-        if let Err(e) = s.initialize() {
-            eprintln!("warning: the initial state already fails the checks: {e}");
+        let started = match s.initialize() {
+            Ok(()) => s.step().map_err(|e| format!("the first step fails the checks: {e}")),
+            Err(e) => Err(format!("the initial state already fails the checks: {e}")),
+        };
+        if let Err(e) = &started {
+            eprintln!("warning: {e}");
         }
+        let held = before.zip(heap::live_bytes()).map(|(b, l)| l.saturating_sub(b));
         let mut out = format!("particles: {nf} fluid, {nw} wall\nforce evaluations per step: {}\n\nschedule:\n", s.stages());
         let mut last = None;
         for (phase, name) in s.schedule_listing() {
@@ -104,9 +112,19 @@ pub fn report(sim: &mut AnySimulation, nf: usize, nw: usize) -> String {
         ));
         let (all, comp) = (s.bytes_per_particle(), s.component_bytes_per_particle());
         out.push_str(&format!(
-            "bytes per particle: {all:.1} ({comp:.1} in components, {:.1} in the arrays)\n",
+            "bytes per particle in components and arrays: {all:.1} ({comp:.1} in components, {:.1} in the arrays)\n",
             all - comp
         ));
+        let when = if started.is_ok() { "after the first step" } else { "when the checks stopped it" };
+        out.push_str(&match held {
+            Some(held) => format!(
+                "heap held {when}: {:.1} bytes per particle, {:.2} MiB for {} particles (measured: also the ECS's records of each entity, the neighbour grid, the pair terms' and the integrator's buffers, the schedules and outputs)\n",
+                held as f64 / (nf + nw).max(1) as f64,
+                held as f64 / (1 << 20) as f64,
+                nf + nw
+            ),
+            None => "heap held: not measured (this command's binary does not install sph_cli::heap::CountingAllocator)\n".into(),
+        });
         out
     })
 }

@@ -5,14 +5,21 @@
 //! makes its own command with them:
 //!
 //! ```no_run
-//! let mut registry = sph_cli::default_registry();
-//! // registry.register::<MyDrag>();
-//! std::process::ExitCode::from(sph_cli::main_with(registry));
+//! // Counts the heap, for the memory figures of `sph inspect` and `summary.json`.
+//! #[global_allocator]
+//! static HEAP: sph_cli::heap::CountingAllocator = sph_cli::heap::CountingAllocator;
+//!
+//! fn main() -> std::process::ExitCode {
+//!     let mut registry = sph_cli::default_registry();
+//!     // registry.register::<MyDrag>();
+//!     sph_cli::main_with(registry)
+//! }
 //! ```
 //!
 //! Exit codes: 0 when the command succeeds, 1 when a run diverges (with a diagnosis) or a
 //! validation check fails, 2 for bad input (nothing is written then).
 
+pub mod heap;
 mod inspect;
 mod progress;
 mod render;

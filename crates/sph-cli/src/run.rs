@@ -146,6 +146,8 @@ struct Drive<'a> {
     quiet: bool,
     start: Instant,
     resumed_at: Option<f64>,
+    /// The live heap before the simulation was built (see [`heap`](crate::heap)).
+    heap_before: Option<usize>,
 }
 
 /// Runs a scene to its end time; see the crate documentation for exit codes.
@@ -167,6 +169,7 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
     let opts = BuildOptions {
         run_dir: Some(dir.clone()),
     };
+    let heap_before = crate::heap::live_bytes();
     let mut sim = match sph_scene::build(&scene, &opts) {
         Ok(s) => s,
         Err(e) => return bad_input(e),
@@ -184,6 +187,7 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
         quiet: args.control.quiet,
         start,
         resumed_at: None,
+        heap_before,
     };
     with_sim!(&mut sim, s => run_loop(s, &drive))
 }
@@ -215,6 +219,7 @@ pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
     let opts = BuildOptions {
         run_dir: Some(dir.to_path_buf()),
     };
+    let heap_before = crate::heap::live_bytes();
     let mut sim = match sph_scene::build(&scene, &opts) {
         Ok(s) => s,
         Err(e) => return bad_input(e),
@@ -226,6 +231,7 @@ pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
         quiet: args.control.quiet,
         start,
         resumed_at: Some(saved.time),
+        heap_before,
     };
     with_sim!(&mut sim, s => {
         if let Err(e) = s.restore(&saved.state) {
@@ -370,6 +376,10 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
             .get_resource::<sph_core::domain::RemovedParticles>()
             .map_or(0, |r| r.0),
         bytes_per_particle: sim.bytes_per_particle(),
+        heap_bytes_per_particle: drive
+            .heap_before
+            .zip(crate::heap::live_bytes())
+            .map(|(before, now)| now.saturating_sub(before) as f64 / (nf + nw).max(1) as f64),
         threads: rayon::current_num_threads(),
         peak_memory_bytes: sph_io::summary::peak_memory_bytes(),
         max_density_deviation: compressibility.max_density_deviation,

@@ -104,6 +104,7 @@ struct Row {
     wall_seconds: f64,
     particle_steps_per_second: f64,
     bytes_per_particle: f64,
+    heap_bytes_per_particle: Option<f64>,
     peak_memory_mib: Option<f64>,
     metric: String,
     error: Option<f64>,
@@ -125,7 +126,7 @@ fn csv(axes: &[Axis], rows: &[Option<Row>]) -> String {
         text.push(',');
         text.push_str(&cell(&a.path));
     }
-    text.push_str(",status,fluid_particles,steps,wall_seconds,particle_steps_per_second,bytes_per_particle,peak_memory_mib,metric,error,diagnosis\n");
+    text.push_str(",status,fluid_particles,steps,wall_seconds,particle_steps_per_second,bytes_per_particle,heap_bytes_per_particle,peak_memory_mib,metric,error,diagnosis\n");
     for (i, row) in rows.iter().enumerate() {
         let Some(r) = row else { continue };
         let _ = write!(text, "{i:03}");
@@ -135,13 +136,15 @@ fn csv(axes: &[Axis], rows: &[Option<Row>]) -> String {
         let opt = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x:.6e}"));
         let _ = writeln!(
             text,
-            ",{},{},{},{:.3},{:.4e},{:.1},{},{},{},{}",
+            ",{},{},{},{:.3},{:.4e},{:.1},{},{},{},{},{}",
             r.status,
             r.fluid_particles,
             r.steps,
             r.wall_seconds,
             r.particle_steps_per_second,
             r.bytes_per_particle,
+            r.heap_bytes_per_particle
+                .map_or(String::new(), |b| format!("{b:.1}")),
             r.peak_memory_mib
                 .map_or(String::new(), |m| format!("{m:.1}")),
             cell(&r.metric),
@@ -196,6 +199,7 @@ fn run_one(args: &SweepArgs, axes: &[Axis], values: &[String], dir: &Path, threa
     row.wall_seconds = s["wall_seconds"].as_f64().unwrap_or(0.0);
     row.particle_steps_per_second = s["particle_steps_per_second"].as_f64().unwrap_or(0.0);
     row.bytes_per_particle = s["bytes_per_particle"].as_f64().unwrap_or(0.0);
+    row.heap_bytes_per_particle = s["heap_bytes_per_particle"].as_f64();
     row.peak_memory_mib = s["peak_memory_bytes"]
         .as_f64()
         .map(|b| b / (1024.0 * 1024.0));

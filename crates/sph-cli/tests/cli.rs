@@ -403,20 +403,30 @@ fn inspect_shows_only_what_the_scene_needs() {
         !m.contains("viscosity") && !m.contains("drho") && m.contains("summation_density"),
         "{m}"
     );
-    let bytes = |s: &str| -> f64 {
+    let figure = |s: &str, prefix: &str| -> f64 {
         s.lines()
-            .find_map(|l| l.strip_prefix("bytes per particle: "))
+            .find_map(|l| l.strip_prefix(prefix))
             .and_then(|rest| rest.split_whitespace().next())
-            .unwrap()
+            .unwrap_or_else(|| panic!("no line {prefix:?} in {s}"))
             .parse()
             .unwrap()
     };
+    let bytes = |s: &str| figure(s, "bytes per particle in components and arrays: ");
+    let heap = |s: &str| figure(s, "heap held after the first step: ");
     assert!(
         bytes(&m) < bytes(&f),
         "minimal {} vs full {}",
         bytes(&m),
         bytes(&f)
     );
+    // The measured heap holds the components and arrays, and more.
+    assert!(
+        heap(&m) < heap(&f),
+        "minimal {} vs full {}",
+        heap(&m),
+        heap(&f)
+    );
+    assert!(heap(&m) > bytes(&m) && heap(&f) > bytes(&f), "{m}\n{f}");
     let o = sph(&[
         "inspect",
         full.to_str().unwrap(),

@@ -79,7 +79,11 @@ fn a_sweep_records_cost_and_accuracy_of_every_combination() {
                     .unwrap()
                     > 0.0
             );
-            assert!(row[col("bytes_per_particle")].parse::<f64>().unwrap() > 50.0);
+            let bytes: f64 = row[col("bytes_per_particle")].parse().unwrap();
+            assert!(bytes > 50.0);
+            // Measured by the allocator: the components and arrays, and more.
+            let heap: f64 = row[col("heap_bytes_per_particle")].parse().unwrap();
+            assert!(heap > bytes, "{heap} {bytes}");
             assert!(row[col("peak_memory_mib")].parse::<f64>().unwrap() > 1.0);
         }
         let n: u64 = row[col("fluid_particles")].parse().unwrap();

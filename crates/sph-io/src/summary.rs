@@ -80,8 +80,14 @@ pub struct Summary {
     pub leaving_policy: String,
     /// Fluid particles removed under the `Remove` policy.
     pub particles_removed: u64,
-    /// Bytes per particle (components and contiguous arrays).
+    /// Bytes per particle in components and contiguous arrays (as `sph inspect` itemises
+    /// them).
     pub bytes_per_particle: f64,
+    /// Heap held by the simulation at the end of the run per particle, measured by the
+    /// allocator: the components and arrays, and the ECS's records of each entity, the
+    /// neighbour grid, the pair terms' and the integrator's buffers, schedules and outputs
+    /// (`None` when the binary does not count its heap).
+    pub heap_bytes_per_particle: Option<f64>,
     /// Rayon worker threads.
     pub threads: usize,
     /// Largest `|rho/rho0 - 1|` of a fluid particle over the run.

@@ -1,5 +1,9 @@
 //! `sph-drag`: the `sph` command with the built-in models and [`Drag`](sph_example_drag::Drag).
 
+/// Counts the heap, for the memory figures of `sph inspect` and `summary.json`.
+#[global_allocator]
+static HEAP: sph_cli::heap::CountingAllocator = sph_cli::heap::CountingAllocator;
+
 fn main() -> std::process::ExitCode {
     let mut registry = sph_cli::default_registry();
     sph_example_drag::register(&mut registry);
