@@ -485,6 +485,45 @@ impl<V: Vector> SharedRates<V> {
     }
 }
 
+/// Calls `sweep(s)` for the stripes `s = colour, colour + 2, ...` below `stripes`, in
+/// parallel. On one or two workers the stripes are taken from both ends: the worker running
+/// the step from the first, the other from the last, until they meet. The particles are
+/// sorted by cell, the stripes' layers along the last axis, so each worker then keeps to
+/// its end of the arrays, as it does in the element-wise loops
+/// ([`per_worker`](crate::workers::per_worker)), and finds its particles in its own cache;
+/// the meeting point still follows the work. On more workers, any worker takes any stripe.
+fn for_each_stripe(colour: usize, stripes: usize, sweep: impl Fn(usize) + Send + Sync) {
+    if rayon::current_num_threads() > 2 {
+        (colour..stripes)
+            .into_par_iter()
+            .step_by(2)
+            .with_max_len(1)
+            .for_each(sweep);
+        return;
+    }
+    // The next stripe from the front, and one past the next from the back (counted in
+    // stripes of this colour).
+    let ends = Mutex::new((0, stripes.saturating_sub(colour).div_ceil(2)));
+    let take = |front: bool| {
+        let mut e = ends.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        (e.0 < e.1).then(|| {
+            if front {
+                e.0 += 1;
+                e.0 - 1
+            } else {
+                e.1 -= 1;
+                e.1
+            }
+        })
+    };
+    let work = |front: bool| {
+        while let Some(j) = take(front) {
+            sweep(colour + 2 * j);
+        }
+    };
+    rayon::join(|| work(true), || work(false));
+}
+
 /// Sums every [`PairTerm`] of pass `PASS` (a [`PairStage`]) over the neighbours of every
 /// particle into the accelerations and density rates.
 ///
@@ -543,65 +582,55 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
         // Stripe s adds only to its own particles and the next stripe's, so stripes of one
         // colour never add to the same particle.
         for colour in 0..2 {
-            (colour..stripes)
-                .into_par_iter()
-                .step_by(2)
-                .with_max_len(1)
-                .for_each(|s| {
-                    let mut block = block_of_worker();
-                    let block = &mut *block;
-                    // Room for every candidate, grown in powers of two as the densest
-                    // cell fills up (rarely, after the first steps).
-                    if block.nbrs.len() < room {
-                        block.nbrs.resize(room, Neighbour::default());
-                        block.reaction.resize(room, PairSum::default());
+            for_each_stripe(colour, stripes, |s| {
+                let mut block = block_of_worker();
+                let block = &mut *block;
+                // Room for every candidate, grown in powers of two as the densest
+                // cell fills up (rarely, after the first steps).
+                if block.nbrs.len() < room {
+                    block.nbrs.resize(room, Neighbour::default());
+                    block.reaction.resize(room, PairSum::default());
+                }
+                grid.for_each_forward(s, |a, runs| {
+                    let mut count = 0;
+                    let ab = (a, bmax(a));
+                    // SAFETY: the runs index the grid's particles, which are those of
+                    // `p.pos` (checked above), and `block.nbrs` has room for every
+                    // candidate.
+                    if ab.1 == usize::MAX {
+                        runs.for_each(|run| unsafe {
+                            block.scan_into::<false>(&mut count, &p.pos, ab, run, r2max)
+                        });
+                    } else {
+                        runs.for_each(|run| unsafe {
+                            block.scan_into::<true>(&mut count, &p.pos, ab, run, r2max)
+                        });
                     }
-                    grid.for_each_forward(s, |a, runs| {
-                        let mut count = 0;
-                        let ab = (a, bmax(a));
-                        // SAFETY: the runs index the grid's particles, which are those of
-                        // `p.pos` (checked above), and `block.nbrs` has room for every
-                        // candidate.
-                        if ab.1 == usize::MAX {
-                            runs.for_each(|run| unsafe {
-                                block.scan_into::<false>(&mut count, &p.pos, ab, run, r2max)
-                            });
+                    let nbrs = &mut block.nbrs[..count];
+                    let reaction = &mut block.reaction[..count];
+                    complete_all::<V, K, true>(nbrs, reaction, &kernel, eta2, (&p.vel, p.vel[a]));
+                    let mut sum = PairSum::default();
+                    for t in list {
+                        t.add_pairs(p, a, nbrs, &mut sum, reaction);
+                    }
+                    // SAFETY: the grid's indices are below `n` (checked above); `a`
+                    // lies in stripe s and every neighbour in s or s + 1, and the other
+                    // stripes of this colour are two or more apart.
+                    unsafe {
+                        if rates.has_drho() {
+                            rates.add::<true>(a, sum);
+                            for (nb, r) in nbrs.iter().zip(reaction.iter()) {
+                                rates.add::<true>(nb.b, *r);
+                            }
                         } else {
-                            runs.for_each(|run| unsafe {
-                                block.scan_into::<true>(&mut count, &p.pos, ab, run, r2max)
-                            });
-                        }
-                        let nbrs = &mut block.nbrs[..count];
-                        let reaction = &mut block.reaction[..count];
-                        complete_all::<V, K, true>(
-                            nbrs,
-                            reaction,
-                            &kernel,
-                            eta2,
-                            (&p.vel, p.vel[a]),
-                        );
-                        let mut sum = PairSum::default();
-                        for t in list {
-                            t.add_pairs(p, a, nbrs, &mut sum, reaction);
-                        }
-                        // SAFETY: the grid's indices are below `n` (checked above); `a`
-                        // lies in stripe s and every neighbour in s or s + 1, and the other
-                        // stripes of this colour are two or more apart.
-                        unsafe {
-                            if rates.has_drho() {
-                                rates.add::<true>(a, sum);
-                                for (nb, r) in nbrs.iter().zip(reaction.iter()) {
-                                    rates.add::<true>(nb.b, *r);
-                                }
-                            } else {
-                                rates.add::<false>(a, sum);
-                                for (nb, r) in nbrs.iter().zip(reaction.iter()) {
-                                    rates.add::<false>(nb.b, *r);
-                                }
+                            rates.add::<false>(a, sum);
+                            for (nb, r) in nbrs.iter().zip(reaction.iter()) {
+                                rates.add::<false>(nb.b, *r);
                             }
                         }
-                    });
+                    }
                 });
+            });
         }
     } else {
         (0..n.div_ceil(BLOCK))
@@ -629,4 +658,32 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
             });
     }
     (parts.acc, parts.drho) = (acc, drho);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::for_each_stripe;
+    use std::sync::Mutex;
+
+    #[test]
+    fn each_stripe_of_a_colour_is_swept_once_on_any_number_of_workers() {
+        for threads in 1..=3 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            for stripes in [0, 1, 2, 5, 8, 33] {
+                for colour in 0..2 {
+                    let seen = Mutex::new(Vec::new());
+                    pool.install(|| {
+                        for_each_stripe(colour, stripes, |s| seen.lock().unwrap().push(s))
+                    });
+                    let mut seen = seen.into_inner().unwrap();
+                    seen.sort_unstable();
+                    let expected: Vec<usize> = (colour..stripes).step_by(2).collect();
+                    assert_eq!(seen, expected, "{threads} threads, {stripes} stripes");
+                }
+            }
+        }
+    }
 }

@@ -70,6 +70,15 @@ impl Drop for Stop<'_> {
     }
 }
 
+/// The piece length for an element-wise loop over `n` items: one piece per worker of the
+/// current pool (at least `min`). Split finer, rayon hands pieces to whichever worker is
+/// free, so each worker reads parts of the arrays that the other wrote last and finds them
+/// in the other core's cache. Split this way, the worker running the step takes the first
+/// piece of every loop and the other the second, so each keeps to its own part.
+pub fn per_worker(n: usize, min: usize) -> usize {
+    n.div_ceil(rayon::current_num_threads()).max(min)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -114,5 +123,17 @@ mod tests {
         assert!(caught.is_err());
         // The pool is free again.
         assert_eq!(p.install(|| with_workers_awake(|| 1)), 1);
+    }
+
+    #[test]
+    fn per_worker_gives_one_piece_per_worker_and_at_least_the_minimum() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            assert_eq!(super::per_worker(10_001, 1024), 5_001);
+            assert_eq!(super::per_worker(100, 1024), 1024);
+        });
     }
 }

@@ -7,6 +7,7 @@ use crate::particles::Particles;
 use crate::schedule::SphSet;
 use crate::simulation::SimClock;
 use crate::vector::Vector;
+use crate::workers::per_worker;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -35,7 +36,7 @@ pub fn euler_update<V: Vector>(mut parts: ResMut<Particles<V>>, clock: Res<SimCl
         .par_iter_mut()
         .zip(p.vel[..nf].par_iter_mut())
         .zip(p.acc.par_iter())
-        .with_min_len(1024)
+        .with_min_len(per_worker(nf, 1024))
         .for_each(|((x, v), a)| {
             *x += *v * dt;
             *v += *a * dt;
@@ -43,6 +44,6 @@ pub fn euler_update<V: Vector>(mut parts: ResMut<Particles<V>>, clock: Res<SimCl
     p.rho
         .par_iter_mut()
         .zip(p.drho.par_iter())
-        .with_min_len(1024)
+        .with_min_len(per_worker(p.drho.len(), 1024))
         .for_each(|(r, d)| *r += d * dt);
 }

@@ -10,6 +10,7 @@ use crate::particles::Particles;
 use crate::schedule::SphSet;
 use crate::simulation::SimClock;
 use crate::vector::Vector;
+use crate::workers::per_worker;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -51,7 +52,7 @@ pub fn kick_drift<V: Vector>(
         .par_iter_mut()
         .zip(p.vel[..nf].par_iter_mut())
         .zip(p.acc.par_iter())
-        .with_min_len(1024)
+        .with_min_len(per_worker(nf, 1024))
         .for_each(|((x, v), a)| {
             *v += *a * half;
             *x += *v * dt;
@@ -61,7 +62,7 @@ pub fn kick_drift<V: Vector>(
         .rho_half
         .par_iter_mut()
         .zip(p.rho.par_iter_mut().zip(p.drho.par_iter()))
-        .with_min_len(1024)
+        .with_min_len(per_worker(p.drho.len(), 1024))
         .for_each(|(rh, (r, d))| {
             *rh = *r + half * d;
             *r = *rh + half * d;
@@ -80,11 +81,11 @@ pub fn kick<V: Vector>(
     p.vel[..nf]
         .par_iter_mut()
         .zip(p.acc.par_iter())
-        .with_min_len(1024)
+        .with_min_len(per_worker(nf, 1024))
         .for_each(|(v, a)| *v += *a * half);
     p.rho
         .par_iter_mut()
         .zip(state.rho_half.par_iter().zip(p.drho.par_iter()))
-        .with_min_len(1024)
+        .with_min_len(per_worker(p.drho.len(), 1024))
         .for_each(|(r, (rh, d))| *r = rh + half * d);
 }

@@ -12,6 +12,7 @@ use crate::particles::Particles;
 use crate::schedule::SphSet;
 use crate::simulation::SimClock;
 use crate::vector::Vector;
+use crate::workers::per_worker;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -62,34 +63,39 @@ pub fn symplectic_update<V: Vector>(
     let s = &mut *state;
     let nf = p.n_fluid;
     if clock.stage == 0 {
-        s.pos.clear();
-        s.pos.extend_from_slice(&p.pos[..nf]);
-        s.vel.clear();
-        s.vel.extend_from_slice(&p.vel[..nf]);
-        s.rho.clear();
-        if p.density_rate {
-            s.rho.extend_from_slice(&p.rho);
-        }
+        // The state at the start of the step is saved inside the predictor's loops.
+        s.pos.resize(nf, V::ZERO);
+        s.vel.resize(nf, V::ZERO);
+        s.rho
+            .resize(if p.density_rate { p.rho.len() } else { 0 }, 0.0);
         p.pos[..nf]
             .par_iter_mut()
             .zip(p.vel[..nf].par_iter_mut())
-            .zip(p.acc.par_iter())
-            .with_min_len(1024)
-            .for_each(|((x, v), a)| {
+            .zip(
+                p.acc
+                    .par_iter()
+                    .zip(s.pos.par_iter_mut().zip(s.vel.par_iter_mut())),
+            )
+            .with_min_len(per_worker(nf, 1024))
+            .for_each(|((x, v), (a, (x0, v0)))| {
+                (*x0, *v0) = (*x, *v);
                 *x += *v * half;
                 *v += *a * half;
             });
         p.rho
             .par_iter_mut()
-            .zip(p.drho.par_iter())
-            .with_min_len(1024)
-            .for_each(|(r, d)| *r += d * half);
+            .zip(p.drho.par_iter().zip(s.rho.par_iter_mut()))
+            .with_min_len(per_worker(p.drho.len(), 1024))
+            .for_each(|(r, (d, r0))| {
+                *r0 = *r;
+                *r += d * half;
+            });
     } else {
         p.pos[..nf]
             .par_iter_mut()
             .zip(p.vel[..nf].par_iter_mut())
             .zip(p.acc.par_iter().zip(s.pos.par_iter().zip(s.vel.par_iter())))
-            .with_min_len(1024)
+            .with_min_len(per_worker(nf, 1024))
             .for_each(|((x, v), (a, (x0, v0)))| {
                 let v1 = *v0 + *a * dt;
                 *x = *x0 + (*v0 + v1) * half;
@@ -98,7 +104,7 @@ pub fn symplectic_update<V: Vector>(
         p.rho
             .par_iter_mut()
             .zip(p.drho.par_iter().zip(s.rho.par_iter()))
-            .with_min_len(1024)
+            .with_min_len(per_worker(p.drho.len(), 1024))
             .for_each(|(r, (d, r0))| {
                 let eps = -d / *r * dt;
                 *r = r0 * (2.0 - eps) / (2.0 + eps);
