@@ -50,6 +50,35 @@ impl PairTerm<DVec2> for BothSides {
     }
 }
 
+/// Simulated time after which the whole-step benchmarks start the dam break again (untimed).
+/// Faster steps let criterion run more of them: at 5,000 particles the velocity-Verlet dam
+/// break diverges at step 7,119 (t = 0.433 s; a fluid particle of the splash at (0.20,
+/// 1.43) m falls below half the rest density), so the runs stay well before it.
+const RESTART_AFTER: f64 = 0.3;
+
+/// `b.iter_custom` over the steps of `step`, each timed as [`on_pool`] times a call, after
+/// `restart` whenever `time` has passed [`RESTART_AFTER`].
+fn steps_restarted<S: Send>(
+    b: &mut criterion::Bencher,
+    state: &mut S,
+    time: impl Fn(&S) -> f64,
+    restart: impl Fn(&mut S),
+    step: impl Fn(&mut S) + Sync,
+) {
+    b.iter_custom(|iters| {
+        let mut total = Duration::ZERO;
+        for _ in 0..iters {
+            if time(state) > RESTART_AFTER {
+                restart(state);
+            }
+            let start = std::time::Instant::now();
+            sph_core::workers::with_workers_awake(|| step(&mut *state));
+            total += start.elapsed();
+        }
+        total
+    });
+}
+
 fn whole_step(c: &mut Criterion) {
     let mut g = group(c, "whole_step");
     for dx in SIZES {
@@ -57,10 +86,24 @@ fn whole_step(c: &mut Criterion) {
         let mut reference = reference_from(&mut sim);
         let n = reference.state.n_fluid;
         g.bench_function(BenchmarkId::new("framework", n), |b| {
-            on_pool(b, || sim.step().expect("stable"))
+            steps_restarted(
+                b,
+                &mut sim,
+                |s| s.time(),
+                |s| *s = dam_break(dx, &[]),
+                |s| s.step().expect("stable"),
+            )
         });
         g.bench_function(BenchmarkId::new("reference", n), |b| {
-            on_pool(b, || reference.step())
+            steps_restarted(
+                b,
+                &mut reference,
+                |r| r.state.time,
+                |r| *r = reference_from(&mut dam_break(dx, &[])),
+                |r| {
+                    r.step();
+                },
+            )
         });
     }
 }
