@@ -26,7 +26,9 @@ fn surge_front_with_generalized_walls_matches_experiment_and_peer_codes() {
 
 #[test]
 #[ignore = "misses the 5 % floor against the peers: 5.62 % from DualSPHysics, 5.92 % from PySPH \
-            (22.5 % from Martin & Moyce, within 25 %) at dx = 0.02, measured 2026-12-15"]
+            (22.5 % from Martin & Moyce, within 25 %), and the 25 % floor on the residual \
+            height: 62.2 % from Martin & Moyce, at dx = 0.02, measured 2026-12-18 (the front \
+            figures the same on 2026-12-15)"]
 fn surge_front_with_repulsive_particles_matches_experiment_and_peer_codes() {
     dam_break::with_wall(Wall::Repulsive(None), 0.02).assert_passed();
 }
