@@ -73,6 +73,8 @@ struct Arrays {
     ax: Vec<f32>,
     ay: Vec<f32>,
     rho: Vec<f32>,
+    vx_half: Vec<f32>,
+    vy_half: Vec<f32>,
     rho_half: Vec<f32>,
     drho: Vec<f32>,
     mass: Vec<f32>,
@@ -135,6 +137,8 @@ impl Bare {
             ax: vec![0.0; n + LANES],
             ay: vec![0.0; n + LANES],
             rho: pad(s.rho.iter().map(|&r| r as f32).collect(), k.rho0),
+            vx_half: vec![0.0; n + LANES],
+            vy_half: vec![0.0; n + LANES],
             rho_half: vec![0.0; n + LANES],
             drho: vec![0.0; n + LANES],
             mass: pad(s.mass.iter().map(|&m| m as f32).collect(), 0.0),
@@ -213,8 +217,8 @@ impl Bare {
         k.safety * dt
     }
 
-    /// One velocity-Verlet step (kick and drift with the old rates, re-sort, one evaluation,
-    /// kick); returns its `dt`.
+    /// One velocity-Verlet step (kick and drift with the old rates, re-sort, one evaluation
+    /// at the state predicted at `t + dt`, kick); returns its `dt`.
     pub fn step(&mut self) -> f32 {
         let dt = self.dt();
         let half = 0.5 * dt;
@@ -227,14 +231,18 @@ impl Bare {
             &mut a.vy[..n],
             &a.ax[..n],
             &a.ay[..n],
+            &mut a.vx_half[..n],
+            &mut a.vy_half[..n],
         )
             .into_par_iter()
             .with_min_len(4096)
-            .for_each(|(x, y, vx, vy, ax, ay)| {
-                *vx += ax * half;
-                *vy += ay * half;
-                *x += *vx * dt;
-                *y += *vy * dt;
+            .for_each(|(x, y, vx, vy, ax, ay, vxh, vyh)| {
+                *vxh = *vx + ax * half;
+                *vyh = *vy + ay * half;
+                *x += *vxh * dt;
+                *y += *vyh * dt;
+                *vx = *vxh + ax * half;
+                *vy = *vyh + ay * half;
             });
         (&mut a.rho_half[..n], &mut a.rho[..n], &a.drho[..n])
             .into_par_iter()
@@ -246,12 +254,19 @@ impl Bare {
         self.sort_by_cell();
         self.evaluate();
         let (a, rho0) = (&mut self.a, self.k.rho0);
-        (&mut a.vx[..n], &mut a.vy[..n], &a.ax[..n], &a.ay[..n])
+        (
+            &mut a.vx[..n],
+            &mut a.vy[..n],
+            &a.ax[..n],
+            &a.ay[..n],
+            &a.vx_half[..n],
+            &a.vy_half[..n],
+        )
             .into_par_iter()
             .with_min_len(4096)
-            .for_each(|(vx, vy, ax, ay)| {
-                *vx += ax * half;
-                *vy += ay * half;
+            .for_each(|(vx, vy, ax, ay, vxh, vyh)| {
+                *vx = vxh + ax * half;
+                *vy = vyh + ay * half;
             });
         (
             &mut a.rho[..n],
@@ -332,6 +347,8 @@ impl Bare {
             (&mut a.vx, &mut s.vx),
             (&mut a.vy, &mut s.vy),
             (&mut a.rho, &mut s.rho),
+            (&mut a.vx_half, &mut s.vx_half),
+            (&mut a.vy_half, &mut s.vy_half),
             (&mut a.rho_half, &mut s.rho_half),
             (&mut a.mass, &mut s.mass),
             (&mut a.fluid, &mut s.fluid),

@@ -15,8 +15,8 @@
 //! - dynamic boundary particles: walls integrate the continuity equation over their fluid
 //!   neighbours (two walls that never move add nothing to each other), never move, and keep
 //!   `rho >= rho0`;
-//! - velocity Verlet: kick and drift with the previous rates, one evaluation, kick; density
-//!   kicked like velocity; `dt = safety min(h / (c0 + |v|max), sqrt(h / |a|max))`.
+//! - velocity Verlet: kick and drift with the previous rates, one evaluation at the state
+//!   predicted at `t + dt`, kick; density kicked like velocity; `dt = safety min(h / (c0 + |v|max), sqrt(h / |a|max))`.
 //!
 //! Arrays are contiguous and re-sorted by cell (fluid, then walls) at every step; the pair
 //! pass visits each pair once, found in the five cells (of width `h`) of each of the five
@@ -70,6 +70,7 @@ pub struct State {
     /// Simulated time (s).
     pub time: f64,
     p: Vec<f64>,
+    vel_half: Vec<DVec2>,
     rho_half: Vec<f64>,
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
@@ -162,18 +163,21 @@ impl Reference {
         dt
     }
 
-    /// The first half kick and the drift.
+    /// The first half kick and the drift; the velocities evaluated are predicted at `t + dt`.
     pub fn kick_drift(&mut self, dt: f64) {
         let half = 0.5 * dt;
         let s = &mut self.state;
         let nf = s.n_fluid;
+        s.vel_half.resize(nf, DVec2::ZERO);
         s.pos[..nf]
             .par_iter_mut()
             .zip(s.vel[..nf].par_iter_mut().zip(s.acc[..nf].par_iter()))
+            .zip(s.vel_half.par_iter_mut())
             .with_min_len(1024)
-            .for_each(|(x, (v, a))| {
-                *v += *a * half;
-                *x += *v * dt;
+            .for_each(|((x, (v, a)), vh)| {
+                *vh = *v + *a * half;
+                *x += *vh * dt;
+                *v = *vh + *a * half;
             });
         s.rho_half.resize(s.rho.len(), 0.0);
         s.rho_half
@@ -194,9 +198,9 @@ impl Reference {
         let nf = s.n_fluid;
         s.vel[..nf]
             .par_iter_mut()
-            .zip(s.acc[..nf].par_iter())
+            .zip(s.acc[..nf].par_iter().zip(s.vel_half.par_iter()))
             .with_min_len(1024)
-            .for_each(|(v, a)| *v += *a * half);
+            .for_each(|(v, (a, vh))| *v = *vh + *a * half);
         s.rho
             .par_iter_mut()
             .zip(s.rho_half.par_iter().zip(s.drho.par_iter()))

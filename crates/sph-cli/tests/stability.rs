@@ -167,6 +167,22 @@ fn safety_0_4_keeps_the_dam_break_stable_to_2_s() {
     assert!((r.f64("simulated_time") - 2.0).abs() < 1e-9);
 }
 
+/// Velocity Verlet (`Leapfrog`, one evaluation a step) keeps the shipped dam break stable
+/// past the surge's impact on the far wall, to t = 1 s. Evaluating its velocity-dependent
+/// rates at the half-kicked velocity (the scheme before session 15) diverged at t = 0.798 s
+/// (step 10,672, rho/rho0 = 0.499), and at t = 0.433 s at dx = 0.02.
+#[test]
+fn velocity_verlet_keeps_the_shipped_dam_break_stable_to_1_s() {
+    let r = run(
+        "dam_break_2d.ron",
+        &["integrator=Leapfrog", "end_time=1.0", "outputs=[]"],
+        20_000,
+    );
+    assert_eq!(r.code(), Some(0), "{}", r.stderr());
+    assert_eq!(r.summary["status"], "completed");
+    assert!((r.f64("simulated_time") - 1.0).abs() < 1e-9);
+}
+
 /// Behaviour 3: A column ten particles across (dx = 0.1 for the 1 m column) runs to its end.
 #[test]
 fn a_column_ten_particles_across_runs_to_the_end() {
