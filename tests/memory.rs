@@ -69,14 +69,15 @@ fn components_and_arrays_hold_at_most_150_bytes_per_particle() {
 }
 
 /// A guard on the measured figure at 23,018 particles with one force evaluation per step:
-/// 396 bytes a particle in session 14, bounded at 5 % above. It fails if the tables
-/// keep twice the room they need again (216 bytes a particle when particles were spawned
+/// 409 bytes a particle in session 15 (396 in session 14, before velocity Verlet kept the
+/// half-kicked velocities: 16 bytes a fluid particle), bounded at 5 % above. It fails if
+/// the tables keep twice the room they need again (216 bytes a particle when particles were spawned
 /// one at a time with a marker inserted after), or if the pair pass's buffers grow with
 /// the particle count (47 bytes a particle when each stripe had its own).
 #[test]
 fn the_heap_held_at_20k_particles_stays_within_5_percent_of_its_measured_figure() {
     let (heap, bytes, n) = dam_break(&["resolution.dx=0.01", "integrator=Leapfrog"]);
     assert_eq!(n, 23_018);
-    assert!(heap <= 396.0 * 1.05, "{heap:.1} bytes per particle");
+    assert!(heap <= 409.0 * 1.05, "{heap:.1} bytes per particle");
     assert!(heap > bytes, "{heap:.1} against {bytes:.1}");
 }
