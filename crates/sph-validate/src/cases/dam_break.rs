@@ -58,19 +58,26 @@ pub fn all(level: Level) -> Outcome {
     out
 }
 
-/// The front of one wall method at one resolution: three checks (largest deviation from
-/// Martin & Moyce, DualSPHysics, PySPH).
+/// The front of one wall method at one resolution with the scene's integrator (symplectic):
+/// four checks (largest front deviation from Martin & Moyce, DualSPHysics, PySPH; largest
+/// residual-height deviation from Martin & Moyce).
 pub fn with_wall(wall: Wall, dx: f64) -> Outcome {
+    with_wall_and_integrator(wall, dx, None)
+}
+
+/// [`with_wall`] with another integrator (`Some("Leapfrog")`), named in the checks and
+/// the plots' files.
+pub fn with_wall_and_integrator(wall: Wall, dx: f64, integrator: Option<&str>) -> Outcome {
     // A little past T = 2.5 so that the front is sampled on both sides of it.
     let t_end = 2.55 / (2.0 * G / L).sqrt();
-    let scene = scene(
-        "dam_break_2d.ron",
-        &[
-            &wall.set(),
-            &format!("resolution.dx={dx}"),
-            &format!("end_time={t_end}"),
-        ],
-    );
+    let mut sets = vec![
+        wall.set(),
+        format!("resolution.dx={dx}"),
+        format!("end_time={t_end}"),
+    ];
+    sets.extend(integrator.map(|i| format!("integrator={i}")));
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let scene = scene("dam_break_2d.ron", &sets);
     let ((_, log), wall_seconds) = timed(|| run(&scene));
     let ours = dimensionless_front(series(&log, "front"));
     let mm = reference("martin_moyce_1952_front.csv", "T", "Z");
@@ -97,7 +104,10 @@ pub fn with_wall(wall: Wall, dx: f64) -> Outcome {
             (ours - h).abs() / h
         })
         .fold(0.0f64, f64::max);
-    let method = format!("{}, dx = {dx}", wall.name());
+    let method = match integrator {
+        Some(i) => format!("{}, dx = {dx}, {i}", wall.name()),
+        None => format!("{}, dx = {dx}", wall.name()),
+    };
     let check = |metric: &str, value: f64, floor: f64| Check {
         case: "dam_break",
         method: method.clone(),
@@ -108,7 +118,10 @@ pub fn with_wall(wall: Wall, dx: f64) -> Outcome {
         known_miss: None,
         wall_seconds,
     };
-    let tag = wall.tag();
+    let tag = match integrator {
+        Some(i) => format!("{}_{}", wall.tag(), i.to_lowercase()),
+        None => wall.tag(),
+    };
     let in_range = |t: &[(f64, f64)]| -> Vec<(f64, f64)> {
         t.iter().copied().filter(|(t, _)| *t <= 2.6).collect()
     };
