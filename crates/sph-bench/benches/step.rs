@@ -51,9 +51,10 @@ impl PairTerm<DVec2> for BothSides {
 }
 
 /// Simulated time after which the whole-step benchmarks start the dam break again (untimed).
-/// Faster steps let criterion run more of them: at 5,000 particles the velocity-Verlet dam
-/// break diverges at step 7,119 (t = 0.433 s; a fluid particle of the splash at (0.20,
-/// 1.43) m falls below half the rest density), so the runs stay well before it.
+/// Faster steps let criterion run more of them; restarting keeps every measurement on the
+/// same stretch of the flow (the column's collapse, before the surge meets the far wall and
+/// splashes), so figures compare across sittings. (Before session 15 it also kept the
+/// 5,000-particle run clear of a divergence of velocity Verlet at t = 0.433 s, since fixed.)
 const RESTART_AFTER: f64 = 0.3;
 
 /// `b.iter_custom` over the steps of `step`, each timed as [`on_pool`] times a call, after
