@@ -1,5 +1,10 @@
 //! Explicit (forward) Euler: `x += dt v`, `v += dt a`, `rho += dt D`. First order; kept as
-//! the cheapest reference.
+//! the cheapest reference for convergence tests.
+//!
+//! Not for flows: with the density rate and the pressure force evaluated at the same state,
+//! every sound mode of angular frequency `w` grows by `sqrt(1 + (w dt)^2)` a step, whatever
+//! the step, and only the dissipation of the models holds it back for a while (the shipped
+//! dam break diverges at t = 0.14 s). Use `Symplectic` or `Leapfrog`.
 
 use crate::builder::SimBuilder;
 use crate::model::{BuildError, Model, Slot};
