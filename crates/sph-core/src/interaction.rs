@@ -458,20 +458,61 @@ impl<V: Vector> SharedRates<V> {
         }
     }
 
-    /// Whether the density rate is in use (the `DRHO` that [`Self::add`] must be given).
-    fn has_drho(&self) -> bool {
-        !self.drho.is_null()
+    /// Adds `s` to the rates of particle `a` and each `reaction` to the rates of its
+    /// neighbour (`nbrs` and `reaction` in step; both empty where each particle sums all
+    /// its neighbours itself).
+    ///
+    /// # Safety
+    /// `a` and every neighbour's index must be below the particle count, and no other
+    /// thread may read or write their rates during the call.
+    #[inline(always)]
+    unsafe fn add_with_reactions(
+        &self,
+        a: usize,
+        s: PairSum<V>,
+        nbrs: &[Neighbour<V>],
+        reaction: &[PairSum<V>],
+    ) {
+        // SAFETY: the caller's guarantee, and `DRHO` is whether `drho` is in use.
+        unsafe {
+            if self.drho.is_null() {
+                self.add_all::<false>(a, s, nbrs, reaction);
+            } else {
+                self.add_all::<true>(a, s, nbrs, reaction);
+            }
+        }
+    }
+
+    /// [`Self::add_with_reactions`] with `DRHO` known.
+    ///
+    /// # Safety
+    /// As [`Self::add_with_reactions`]; `DRHO` must be whether `drho` is in use.
+    #[inline(always)]
+    unsafe fn add_all<const DRHO: bool>(
+        &self,
+        a: usize,
+        s: PairSum<V>,
+        nbrs: &[Neighbour<V>],
+        reaction: &[PairSum<V>],
+    ) {
+        // SAFETY: the caller's guarantee.
+        unsafe {
+            self.add::<DRHO>(a, s);
+            for (nb, r) in nbrs.iter().zip(reaction) {
+                self.add::<DRHO>(nb.b, *r);
+            }
+        }
     }
 
     /// Adds `s` to the rates of particle `i`: its acceleration if it is fluid, its density
     /// rate if `DRHO`.
     ///
     /// # Safety
-    /// `i` must be below the particle count, `DRHO` must be [`Self::has_drho`], and no other
-    /// thread may read or write the rates of `i` during the call.
+    /// `i` must be below the particle count, `DRHO` must be whether `drho` is in use, and
+    /// no other thread may read or write the rates of `i` during the call.
     #[inline(always)]
     unsafe fn add<const DRHO: bool>(&self, i: usize, s: PairSum<V>) {
-        debug_assert!(i < self.n && DRHO == self.has_drho());
+        debug_assert!(i < self.n && DRHO != self.drho.is_null());
         // SAFETY: in bounds (`acc` is `n_fluid` long, `drho` `n`) and exclusive, by the
         // caller's guarantee.
         unsafe {
@@ -616,19 +657,7 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                     // SAFETY: the grid's indices are below `n` (checked above); `a`
                     // lies in stripe s and every neighbour in s or s + 1, and the other
                     // stripes of this colour are two or more apart.
-                    unsafe {
-                        if rates.has_drho() {
-                            rates.add::<true>(a, sum);
-                            for (nb, r) in nbrs.iter().zip(reaction.iter()) {
-                                rates.add::<true>(nb.b, *r);
-                            }
-                        } else {
-                            rates.add::<false>(a, sum);
-                            for (nb, r) in nbrs.iter().zip(reaction.iter()) {
-                                rates.add::<false>(nb.b, *r);
-                            }
-                        }
-                    }
+                    unsafe { rates.add_with_reactions(a, sum, nbrs, reaction) }
                 });
             });
         }
@@ -647,13 +676,7 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                         t.add(p, a, nbrs, &mut sum);
                     }
                     // SAFETY: `a < n`, and each block adds only to its own particles.
-                    unsafe {
-                        if rates.has_drho() {
-                            rates.add::<true>(a, sum);
-                        } else {
-                            rates.add::<false>(a, sum);
-                        }
-                    }
+                    unsafe { rates.add_with_reactions(a, sum, &[], &[]) }
                 }
             });
     }
