@@ -50,14 +50,36 @@ fn dam_break(overrides: &[&str]) -> (f64, f64, usize) {
 
 #[test]
 #[ignore = "misses: the heap the shipped dam break holds after its first step, measured, is \
-            495 to 504 bytes a particle (4,418 particles, 2.1 MiB; session 14), against 147.6 \
-            in components and arrays. The rest: the ECS's change ticks (8 bytes a component) \
+            489.5 bytes a particle (4,418 particles, 2.1 MiB; session 15; 495 to 504 in \
+            session 14), against 147.6 in components and arrays. The rest: the ECS's change ticks (8 bytes a component) \
             and entity records, the symplectic copies (40), the cell grid (23), the pair \
             terms' factors (16), and fixed costs (schedules, probes) that weigh more on a \
             small scene; see BENCHMARKS.md"]
 fn the_shipped_dam_break_holds_at_most_150_bytes_per_particle() {
     let (heap, _, _) = dam_break(&[]);
     assert!(heap <= 150.0, "{heap:.1} bytes per particle");
+}
+
+/// A resource inserted after the particles are spawned holds no storage per particle.
+/// bevy keeps each resource on an entity of its own, its value in a sparse set indexed by
+/// entity number; the builder leaves low numbers free for later resources
+/// (`sph_core::builder::SPARE_ENTITIES`). Without them one resource inserted after the
+/// 23,018 particles held 92 kB, and the five the `sph` command inserts 20 bytes a particle.
+#[test]
+fn a_resource_inserted_after_the_particles_holds_no_storage_per_particle() {
+    #[derive(bevy_ecs::prelude::Resource)]
+    struct Late(#[allow(dead_code)] u64);
+    let s = scene("dam_break_2d.ron", &["resolution.dx=0.01"]);
+    let _alone = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
+    let AnySimulation::Two(mut sim) =
+        sph_scene::build(&s, &BuildOptions::default()).expect("the dam break builds")
+    else {
+        unreachable!("the dam break is 2D")
+    };
+    let before = live_bytes().expect("the counting allocator is installed");
+    sim.world_mut().insert_resource(Late(1));
+    let grown = live_bytes().unwrap() - before;
+    assert!(grown < 4096, "{grown} bytes for one resource");
 }
 
 #[test]
@@ -69,8 +91,9 @@ fn components_and_arrays_hold_at_most_150_bytes_per_particle() {
 }
 
 /// A guard on the measured figure at 23,018 particles with one force evaluation per step:
-/// 409 bytes a particle in session 15 (396 in session 14, before velocity Verlet kept the
-/// half-kicked velocities: 16 bytes a fluid particle), bounded at 5 % above. It fails if
+/// 400 bytes a particle in session 15 (396 in session 14; since then velocity Verlet keeps
+/// the half-kicked velocities, 16 bytes a fluid particle, and resources inserted after the
+/// particles no longer hold 4 bytes a particle each), bounded at 5 % above. It fails if
 /// the tables keep twice the room they need again (216 bytes a particle when particles were spawned
 /// one at a time with a marker inserted after), or if the pair pass's buffers grow with
 /// the particle count (47 bytes a particle when each stripe had its own).
@@ -78,6 +101,6 @@ fn components_and_arrays_hold_at_most_150_bytes_per_particle() {
 fn the_heap_held_at_20k_particles_stays_within_5_percent_of_its_measured_figure() {
     let (heap, bytes, n) = dam_break(&["resolution.dx=0.01", "integrator=Leapfrog"]);
     assert_eq!(n, 23_018);
-    assert!(heap <= 409.0 * 1.05, "{heap:.1} bytes per particle");
+    assert!(heap <= 400.0 * 1.05, "{heap:.1} bytes per particle");
     assert!(heap > bytes, "{heap:.1} against {bytes:.1}");
 }

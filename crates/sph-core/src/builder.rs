@@ -18,6 +18,18 @@ use crate::vector::Vector;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::ScheduleSystem;
 
+/// Entity numbers the builder keeps free below the particles' for resources inserted after
+/// the particles are spawned (the simulation's own, the outputs', a user's).
+///
+/// bevy keeps each resource on an entity of its own, its value in a sparse set indexed by
+/// entity number: a resource on an entity numbered after N particles holds 4 N bytes (92 kB
+/// at 23,018 particles; the five the `sph` command inserts held 20 bytes a particle, by
+/// massif). The builder takes this many entity numbers from bevy's allocator before the
+/// particles and gives them back after, so that later resources reuse them. (bevy keeps up
+/// to 128 numbers given back one at a time in a local list its allocator does not read; a
+/// batch larger than that goes straight to the list it reads, hence 256.)
+pub const SPARE_ENTITIES: usize = 256;
+
 /// Physical and numerical constants every model may read, derived once from the scene.
 /// Per-material values are in [`Materials`].
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
@@ -536,6 +548,11 @@ impl<V: Vector> SimBuilder<V> {
         let fluid = std::mem::take(&mut self.fluid);
         let walls = std::mem::take(&mut self.walls);
         let n_fluid = fluid.len() as u32;
+        // Entity numbers below the particles' for the resources inserted after them (bevy
+        // keeps each resource on an entity of its own; see [`SPARE_ENTITIES`]).
+        let spare: Vec<Entity> = (0..SPARE_ENTITIES)
+            .map(|_| self.world.entity_allocator().alloc())
+            .collect();
         let base = |p: &ParticleInit<V>, id: u32| {
             let m = usize::from(p.material);
             (
@@ -576,6 +593,7 @@ impl<V: Vector> SimBuilder<V> {
             .collect();
         let mut wall_entities: Vec<Entity> = self.world.spawn_batch(still).collect();
         wall_entities.extend(self.world.spawn_batch(moving));
+        self.world.entity_allocator_mut().free_many(&spare);
         for (entities, extra) in [
             (fluid_entities, &self.fluid_extra),
             (wall_entities, &self.wall_extra),
