@@ -1,4 +1,5 @@
-//! Velocity Verlet (kick-drift-kick leapfrog), one force evaluation per step:
+//! Velocity Verlet (kick-drift-kick leapfrog; Swope et al. 1982, J. Chem. Phys. 76, 637),
+//! one force evaluation per step:
 //! `v' = v + dt/2 a(t)`, `x(t+dt) = x + dt v'`, evaluate, `v(t+dt) = v' + dt/2 a(t+dt)`.
 //! Density is kicked like velocity: `rho' = rho + dt/2 D(t)`,
 //! `rho(t+dt) = rho' + dt/2 D(t+dt)`.
