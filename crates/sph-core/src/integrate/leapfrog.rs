@@ -10,7 +10,8 @@
 //! and that scheme amplifies sound waves at every step: a mode of angular frequency `w`
 //! grows by `1 + (w dt)^2 / 4` a step, which only the artificial viscosity and the density
 //! diffusion hold back (the shipped dam break diverged at 0.80 s with it). Evaluated at
-//! `t + dt`, the growth is `1 + (w dt)^4 / 4`, that of the two-evaluation symplectic scheme.
+//! `t + dt`, the growth is `1 + (w dt)^4 / 4`, of the order of the two-evaluation
+//! symplectic scheme's `1 + (w dt)^4 / 8`.
 //! With rates that do not depend on velocity the two are the same scheme: exact for
 //! constant acceleration, second order and time-reversible.
 
