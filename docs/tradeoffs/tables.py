@@ -17,7 +17,7 @@ CASES = [
      "laminar viscosity, symplectic, safety 0.2, shifting A = 6. Caution: 40 x 40 lies where the "
      "decay-rate error changes sign with resolution (the validation case measured +136 % at "
      "25 x 25, +3.2 % at 50 x 50, -0.8 % at 100 x 100 over t in [0.1, 1] s), so a change of "
-     "one factor there moves the error erratically (in the sweeps of 2026-12-16 safety 0.3 gave 4.9 %, "
+     "one factor there moves the error erratically (in the sweeps of 2026-12-18 safety 0.3 gave 4.9 %, "
      "0.2 and 0.4 gave 31 % and 16 %); the resolution table is the one to read first", [0.02, 0.05]),
     ("poiseuille", "Poiseuille start-up, to t = 0.4 s",
      "base: the shipped scene (dx = L/40): Wendland C2, continuity density, laminar viscosity, "
