@@ -104,3 +104,78 @@ fn the_heap_held_at_20k_particles_stays_within_5_percent_of_its_measured_figure(
     assert!(heap <= 400.0 * 1.05, "{heap:.1} bytes per particle");
     assert!(heap > bytes, "{heap:.1} against {bytes:.1}");
 }
+
+/// Heap bevy holds for `n` entities spawned in one batch of `make(i)` into a fresh world,
+/// per entity.
+fn entity_cost<B>(n: usize, make: impl Fn(u32) -> B) -> f64
+where
+    B: bevy_ecs::bundle::Bundle<Effect: bevy_ecs::bundle::NoBundleEffect>,
+{
+    let _alone = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
+    let mut world = bevy_ecs::world::World::new();
+    let before = live_bytes().expect("the counting allocator is installed");
+    let batch: Vec<B> = (0..n as u32).map(make).collect();
+    let entities: Vec<_> = world.spawn_batch(batch).collect();
+    drop(entities);
+    let held = live_bytes().unwrap() - before;
+    held as f64 / n as f64
+}
+
+/// Why the 150-byte floor is out of reach while each particle is an entity (the design
+/// card): bevy's cost for an entity that carries nothing but its index into the arrays
+/// (one `Slot`: the entity record, the table's column, its two change ticks and the entity
+/// lists), added to what the contiguous arrays of the step hold today, is already over 150
+/// bytes a particle at 23,018 particles, before the cell grid, the pair terms' factors and
+/// the integrator's state count. So moving every other component into the arrays alone
+/// would not reach the floor. The test measures both and fails the day their sum drops
+/// under 150 (a cheaper bevy, leaner arrays). It also prints what the framework's eight
+/// components cost bevy.
+#[test]
+fn an_entity_per_particle_and_the_arrays_alone_hold_more_than_150_bytes_a_particle() {
+    use glam::DVec2;
+    use sph_core::components::{
+        Density, Fluid, Mass, ParticleId, Position, Pressure, Slot, Velocity,
+    };
+    let s = scene(
+        "dam_break_2d.ron",
+        &["resolution.dx=0.01", "integrator=Leapfrog"],
+    );
+    let AnySimulation::Two(mut sim) =
+        sph_scene::build(&s, &BuildOptions::default()).expect("the dam break builds")
+    else {
+        unreachable!("the dam break is 2D")
+    };
+    // The first step fills the arrays.
+    sim.step().expect("the first step is sound");
+    let n = sim
+        .world()
+        .resource::<sph_core::particles::Particles<DVec2>>()
+        .len();
+    let arrays: f64 = sim.array_columns().iter().map(|(_, b)| b).sum();
+    let bare = entity_cost(n, |i| Slot(i));
+    let framework = entity_cost(n, |i| {
+        (
+            Position(DVec2::ZERO),
+            Velocity(DVec2::ZERO),
+            Mass(1.0),
+            Density(1000.0),
+            Pressure(0.0),
+            ParticleId(i),
+            Slot(i),
+            Fluid,
+        )
+    });
+    println!(
+        "{n} entities: bevy holds {bare:.1} bytes an entity with only a slot, \
+         {framework:.1} with the framework's eight components; the arrays {arrays:.1}; \
+         bare entity and arrays {:.1}",
+        bare + arrays
+    );
+    assert!(framework > bare, "{framework:.1} against {bare:.1}");
+    assert!(
+        bare + arrays > 150.0,
+        "an entity with only a slot ({bare:.1} bytes) and the arrays ({arrays:.1}) now \
+         fit in 150 bytes a particle: with the state in the arrays only, the grid, the \
+         factors and the integrator's state are what stands between the design and the floor"
+    );
+}
