@@ -152,7 +152,7 @@ fn an_entity_per_particle_and_the_arrays_alone_hold_more_than_150_bytes_a_partic
         .resource::<sph_core::particles::Particles<DVec2>>()
         .len();
     let arrays: f64 = sim.array_columns().iter().map(|(_, b)| b).sum();
-    let bare = entity_cost(n, |i| Slot(i));
+    let bare = entity_cost(n, Slot);
     let framework = entity_cost(n, |i| {
         (
             Position(DVec2::ZERO),
