@@ -1,6 +1,7 @@
 //! Start-up of plane Poiseuille flow (`scenes/poiseuille_2d.ron`, Morris et al. 1997): the
 //! velocity profile against the transient series solution at t = 0.1, 0.2, 0.4 s and at
-//! steady state (t = 1 s), relative L2 error within 2 % (`sph_validate::cases::channel`).
+//! steady state (t = 1 s), relative L2 error within 2 % (`sph_validate::cases::channel`),
+//! with Morris's operator as published and with its lattice correction.
 
 use sph_validate::Level;
 use sph_validate::cases::{Wall, channel};
@@ -23,6 +24,24 @@ fn generalized_walls_follow_the_start_up_series_solution() {
             walls at dx = L/40 (summation density instead of continuity: 3.00 %)"]
 fn generalized_walls_reach_the_steady_profile_within_2_percent() {
     channel::poiseuille(Wall::Generalized, Level::Full).assert_passed();
+}
+
+/// With the laminar viscosity's lattice correction the operator is exact for the steady
+/// (quadratic) profile on the starting lattice, and the whole start-up follows the series
+/// solution: measured 0.073, 0.031, 0.016 and 0.067 % at dx = L/40. Without it the errors
+/// are 0.76 to 2.09 %, so a bound of 0.5 % at every time fails if the correction is lost.
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "validation run: about 30 s in release mode, far longer in debug"
+)]
+fn lattice_corrected_viscosity_follows_the_series_solution_to_steady_state() {
+    let out = channel::poiseuille_lattice_corrected(Level::Full);
+    out.assert_passed();
+    assert_eq!(out.checks.len(), 4);
+    for c in &out.checks {
+        assert!(c.value < 0.5, "{}: {:.3} %", c.metric, c.value);
+    }
 }
 
 #[test]

@@ -28,7 +28,7 @@ TG=(resolution.dx=0.025 end_time=0.5)
 sweep taylor_green taylor_green_2d.ron resolution end_time=0.5 -- resolution.dx=0.04,0.025,0.02,0.0125
 sweep taylor_green taylor_green_2d.ron kernel "${TG[@]}" -- "$KERNELS"
 sweep taylor_green taylor_green_2d.ron density "${TG[@]}" -- "$DENSITY"
-sweep taylor_green taylor_green_2d.ron viscosity "${TG[@]}" materials.0.viscosity=null -- 'viscosity={"Laminar":{"nu":0.01}},{"Artificial":{"alpha":0.02}},{"Artificial":{"alpha":0.1}}'
+sweep taylor_green taylor_green_2d.ron viscosity "${TG[@]}" materials.0.viscosity=null -- 'viscosity={"Laminar":{"nu":0.01}},{"Laminar":{"nu":0.01,"lattice_correction":true}},{"Artificial":{"alpha":0.02}},{"Artificial":{"alpha":0.1}}'
 sweep taylor_green taylor_green_2d.ron integrator "${TG[@]}" -- "$INTEGRATORS"
 sweep taylor_green taylor_green_2d.ron safety "${TG[@]}" -- "$SAFETY"
 sweep taylor_green taylor_green_2d.ron shifting "${TG[@]}" -- 'shifting=null,{"Fickian":{"coefficient":2.0}},{"Fickian":{"coefficient":6.0}}'
@@ -39,7 +39,7 @@ sweep poiseuille poiseuille_2d.ron resolution "${PO[@]}" -- resolution.dx=3.3e-5
 # The quintic spline (support 3h) needs dx <= L/50 to keep three supports in the 0.3 mm period.
 sweep poiseuille poiseuille_2d.ron kernel "${PO[@]}" resolution.dx=2e-5 -- "$KERNELS"
 sweep poiseuille poiseuille_2d.ron density "${PO[@]}" -- "$DENSITY"
-sweep poiseuille poiseuille_2d.ron viscosity "${PO[@]}" materials.0.viscosity=null -- 'viscosity={"Laminar":{"nu":1e-6}},{"Artificial":{"alpha":0.02}}'
+sweep poiseuille poiseuille_2d.ron viscosity "${PO[@]}" materials.0.viscosity=null -- 'viscosity={"Laminar":{"nu":1e-6}},{"Laminar":{"nu":1e-6,"lattice_correction":true}},{"Artificial":{"alpha":0.02}}'
 sweep poiseuille poiseuille_2d.ron integrator "${PO[@]}" -- "$INTEGRATORS"
 sweep poiseuille poiseuille_2d.ron safety "${PO[@]}" -- "$SAFETY"
 sweep poiseuille poiseuille_2d.ron shifting "${PO[@]}" -- 'shifting=null,{"Fickian":{"coefficient":2.0}}'

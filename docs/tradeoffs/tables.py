@@ -46,6 +46,11 @@ def short(value):
     v = re.sub(r'\{"Fickian":\{"coefficient":([0-9.]+)\}\}', r"Fickian A = \1", v)
     v = re.sub(r'\{"Artificial":\{"alpha":([0-9.e-]+)\}\}', r"Artificial alpha = \1", v)
     v = re.sub(r'\{"Laminar":\{"nu":([0-9.e-]+)\}\}', r"Laminar nu = \1", v)
+    v = re.sub(
+        r'\{"Laminar":\{"nu":([0-9.e-]+),"lattice_correction":true\}\}',
+        r"Laminar nu = \1, lattice-corrected",
+        v,
+    )
     v = v.replace('{"Laminar":{}}', "Laminar").replace("null", "none")
     return v
 

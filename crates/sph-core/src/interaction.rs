@@ -45,6 +45,11 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use std::sync::Mutex;
 
+/// `eta^2 / h^2` of the regularised inverse square distance [`Neighbour::inv_r2`]
+/// (Monaghan 1992, Annu. Rev. Astron. Astrophys. 30, 543: `eta^2 = 0.01 h^2`), which keeps
+/// the viscous terms finite for particles that come very close.
+pub const ETA2_PER_H2: f64 = 0.01;
+
 /// One neighbour `b` of the particle being summed.
 #[derive(Clone, Copy, Debug)]
 pub struct Neighbour<V: Vector> {
@@ -596,7 +601,7 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
         "the neighbour grid was built over another set of particles"
     );
     let r2max = grid.radius() * grid.radius();
-    let eta2 = 0.01 * kernel.h() * kernel.h();
+    let eta2 = ETA2_PER_H2 * kernel.h() * kernel.h();
     // Walls see only fluid neighbours when no term needs a wall-wall pair.
     let wall_pairs = list.iter().any(|t| t.wall_pairs());
     let nf = p.n_fluid;

@@ -6,9 +6,22 @@
 //! `nu` is the model's `nu`, or a material's own viscosity where it sets one. With several
 //! materials the pair term uses `mu_a + mu_b = rho_a nu_a + rho_b nu_b` in place of
 //! `nu (rho_a + rho_b)`; a wall particle takes the viscosity of the fluid particle it meets.
+//!
+//! **Lattice correction.** On the particle lattice the scene starts from, the sum returns
+//! only a fraction [`lattice_response`] of the Laplacian of a quadratic velocity field
+//! (0.980 for Wendland C2 at `h = 1.414 dx` in 2D: 0.8 points from the lattice sum of the
+//! kernel, 1.2 from `eta`), so the fluid is that much less viscous than its `nu`: plane
+//! Poiseuille flow runs 2.1 % too fast at steady state. With `lattice_correction: true` the
+//! term divides `nu` by that fraction, which makes the operator exact for quadratic fields
+//! on that lattice (Poiseuille within 0.07 %). Where the particles leave the lattice (the
+//! Taylor-Green vortex with shifting) the correction is no longer exact and only adds to
+//! the other dissipation there: the vortex's decay rate at 50 x 50 goes from +2.1 % to
+//! +6.8 % (measured 2026-12-18). Off by default, the operator of Morris et al. and of the
+//! peer codes.
 
 use crate::builder::SimBuilder;
-use crate::interaction::{Neighbour, PairStage, PairSum, PairTerm};
+use crate::interaction::{ETA2_PER_H2, Neighbour, PairStage, PairSum, PairTerm};
+use crate::kernel::{Kernel, KernelShape};
 use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::particles::Particles;
 use crate::schedule::SphSet;
@@ -25,6 +38,10 @@ pub struct LaminarViscosity {
     /// its own; may be left out when every material sets one.
     #[serde(default)]
     pub nu: Option<f64>,
+    /// Divide `nu` by the operator's [`lattice_response`] on the starting lattice (see the
+    /// module documentation); default false.
+    #[serde(default)]
+    pub lattice_correction: bool,
 }
 
 impl Model for LaminarViscosity {
@@ -51,6 +68,16 @@ impl Model for LaminarViscosity {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
+        let nu = if self.lattice_correction {
+            let (dx, h) = (b.config().dx, b.config().h);
+            let eta2 = ETA2_PER_H2 * h * h;
+            let response = crate::with_kernel!(b.kernel(), K => {
+                lattice_response(&Kernel::<K>::new(h, V::DIM), dx, V::DIM, eta2)
+            });
+            nu.iter().map(|nu| nu / response).collect()
+        } else {
+            nu
+        };
         if nu.len() > 1 {
             b.add_pair_term(PairStage::Forces, LaminarTerm::<true> { nu: nu.clone() });
         } else {
@@ -62,8 +89,44 @@ impl Model for LaminarViscosity {
     }
 }
 
+/// The response of Morris's operator to a quadratic field on the square (cubic) lattice of
+/// spacing `dx` that the scene starts from, at a particle the lattice surrounds:
+/// `S = -(1/d) sum_{b != a} dx^d r_b^3 W'(r_b) / (r_b^2 + eta^2)`, the lattice sum of
+/// `dx^d (r . grad W) r^2 / (r^2 + eta^2)` over the neighbours, whose integral is 1 for
+/// `eta = 0` (`-(1/d) int r W'(r) dV = 1`). The operator gives `S` times the exact
+/// Laplacian of any quadratic field there: for `u = y^2`,
+/// `2 sum_b V_b (r_ab . grad_a W_ab) / (r_ab^2 + eta^2) (u_a - u_b) = 2 S`.
+///
+/// ```
+/// use sph_core::forces::laminar_viscosity::lattice_response;
+/// use sph_core::kernel::{Kernel, WendlandC2};
+/// let (dx, h) = (1.0, 1.414);
+/// let with_eta = lattice_response(&Kernel::<WendlandC2>::new(h, 2), dx, 2, 0.01 * h * h);
+/// let without = lattice_response(&Kernel::<WendlandC2>::new(h, 2), dx, 2, 0.0);
+/// assert!((with_eta - 0.980).abs() < 1e-3 && (without - 0.992).abs() < 1e-3);
+/// ```
+pub fn lattice_response<K: KernelShape>(kernel: &Kernel<K>, dx: f64, dim: usize, eta2: f64) -> f64 {
+    let reach = (kernel.radius() / dx).ceil() as i64;
+    let span = -reach..=reach;
+    let third = if dim == 3 { span.clone() } else { 0..=0 };
+    let mut sum = 0.0;
+    for i in span.clone() {
+        for j in span.clone() {
+            for k in third.clone() {
+                let r2 = ((i * i + j * j + k * k) as f64) * dx * dx;
+                if r2 > 0.0 {
+                    let r = r2.sqrt();
+                    sum += r2 * r * kernel.dw_dr(r) / (r2 + eta2);
+                }
+            }
+        }
+    }
+    -sum * dx.powi(dim as i32) / dim as f64
+}
+
 /// The kinematic viscosity `nu` of every material (m^2/s), in the order of
-/// [`Materials`](crate::material::Materials).
+/// [`Materials`](crate::material::Materials), as the term applies it: divided by the
+/// [`lattice_response`] with `lattice_correction`.
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct KinematicViscosity(pub Vec<f64>);
 
@@ -155,5 +218,47 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for LaminarTerm<SEVERAL> {
             r.acc -= vab * (m_a * coef);
         }
         sum.acc += s;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4};
+
+    /// The lattice sum tends to the integral, 1, as the support holds more particles
+    /// (`eta = 0`), in 2D and 3D, for every kernel.
+    #[test]
+    fn the_lattice_response_tends_to_the_exact_laplacian_on_finer_lattices() {
+        fn check<K: KernelShape>() {
+            for dim in [2, 3] {
+                let kernel = Kernel::<K>::new(1.0, dim);
+                let coarse = lattice_response(&kernel, 1.0 / 1.414, dim, 0.0);
+                let fine = lattice_response(&kernel, 1.0 / 4.0, dim, 0.0);
+                assert!(
+                    (fine - 1.0).abs() < 1e-3,
+                    "{} in {dim}D at h = 4 dx: {fine}",
+                    K::NAME
+                );
+                assert!(
+                    (fine - 1.0).abs() < (coarse - 1.0).abs() || (coarse - 1.0).abs() < 1e-3,
+                    "{} in {dim}D: {coarse} at h = 1.414 dx, {fine} at 4 dx",
+                    K::NAME
+                );
+            }
+        }
+        check::<CubicSpline>();
+        check::<WendlandC2>();
+        check::<WendlandC4>();
+        check::<QuinticSpline>();
+    }
+
+    /// `eta` lowers the response: the regularised `1 / (r^2 + eta^2)` is smaller.
+    #[test]
+    fn eta_lowers_the_lattice_response() {
+        let kernel = Kernel::<WendlandC2>::new(1.414, 2);
+        let with = lattice_response(&kernel, 1.0, 2, 0.01 * 1.414 * 1.414);
+        let without = lattice_response(&kernel, 1.0, 2, 0.0);
+        assert!(with < without, "{with} against {without}");
     }
 }

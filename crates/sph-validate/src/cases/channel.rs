@@ -64,6 +64,7 @@ pub fn poiseuille_all(level: Level) -> Outcome {
     *steady = steady.clone().known_miss(
         "2.09 % at steady state with generalised walls at L/40 (3.00 % with summation density)",
     );
+    out.extend(poiseuille_lattice_corrected(level));
     let mut dynamic = poiseuille(Wall::Dynamic, level);
     for c in &mut dynamic.checks {
         *c = c.clone().known_miss(
@@ -80,10 +81,29 @@ pub fn poiseuille(wall: Wall, level: Level) -> Outcome {
         "poiseuille",
         "poiseuille_2d.ron",
         wall,
+        None,
         level,
         poiseuille_exact,
     )
 }
+
+/// Poiseuille flow with generalised walls and the laminar viscosity's lattice correction
+/// (`Laminar(lattice_correction: true)`, see
+/// [`lattice_response`](sph_core::forces::laminar_viscosity::lattice_response)): four
+/// checks as [`poiseuille`].
+pub fn poiseuille_lattice_corrected(level: Level) -> Outcome {
+    profile_case(
+        "poiseuille",
+        "poiseuille_2d.ron",
+        Wall::Generalized,
+        Some(LATTICE_CORRECTED),
+        level,
+        poiseuille_exact,
+    )
+}
+
+/// The override of the lattice-corrected runs.
+const LATTICE_CORRECTED: &str = r#"viscosity={"Laminar": {"lattice_correction": true}}"#;
 
 /// Couette flow with generalised no-slip walls.
 pub fn couette(level: Level) -> Outcome {
@@ -91,6 +111,7 @@ pub fn couette(level: Level) -> Outcome {
         "couette",
         "couette_2d.ron",
         Wall::Generalized,
+        None,
         level,
         couette_exact,
     )
@@ -100,16 +121,25 @@ fn profile_case(
     case: &'static str,
     file: &str,
     wall: Wall,
+    viscosity: Option<&str>,
     level: Level,
     exact: fn(f64, f64) -> f64,
 ) -> Outcome {
     // The period (0.3 mm) must hold three kernel supports: L/30 is the coarsest.
     let dx = level.pick(L / 30.0, L / 40.0);
-    let scene = scene(file, &[&wall.set(), &format!("resolution.dx={dx}")]);
+    let mut overrides = vec![wall.set(), format!("resolution.dx={dx}")];
+    overrides.extend(viscosity.map(str::to_string));
+    let overrides: Vec<&str> = overrides.iter().map(String::as_str).collect();
+    let scene = scene(file, &overrides);
     let ((_, log), wall_seconds) = timed(|| run(&scene));
     let ys = profile_heights();
     let errors = profile_errors(&log, "profile", &ys, &TIMES, exact);
-    let method = format!("{}, dx = L/{}", wall.name(), (L / dx).round());
+    let corrected = if viscosity.is_some() {
+        ", lattice-corrected viscosity"
+    } else {
+        ""
+    };
+    let method = format!("{}{corrected}, dx = L/{}", wall.name(), (L / dx).round());
     let checks = errors
         .iter()
         .map(|(t, e)| Check {
@@ -144,7 +174,11 @@ fn profile_case(
             .collect();
         curves.push(Curve::markers(format!("SPH, t = {:.2} s", row[0]), pts));
     }
-    let tag = wall.tag();
+    let tag = if viscosity.is_some() {
+        format!("{}_lattice", wall.tag())
+    } else {
+        wall.tag()
+    };
     Outcome {
         checks,
         plots: vec![Plot {
