@@ -46,11 +46,12 @@ fn allocations_per_step(extra: &[&str]) -> (f64, Vec<(usize, usize)>) {
     for _ in 0..100 {
         sim.step().expect("stable");
     }
-    // Every worker of the pool runs a job once, so that the state each thread sets up on
-    // its first job (crossbeam's epoch record, allocated when a thread first takes a job
-    // from a queue) exists before the count starts even if the machine kept a worker
-    // idle through the warm-up. A full `cargo nextest` run counted 2 allocations in 200
-    // steps twice (sessions 14 and 16), never reproduced alone or under load.
+    // Every worker of the pool runs a job once, so that the state a thread sets up when it
+    // first takes a job from another's queue (crossbeam's epoch record: 2 allocations,
+    // the second 2,304 bytes aligned to 128, on a fresh 2-thread pool) exists before the
+    // count starts, even if the machine kept a worker off its core through the whole
+    // warm-up. Full `cargo nextest` runs counted exactly 2 allocations in 200 steps twice
+    // (sessions 14 and 16), which neither reruns alone nor runs under load repeated.
     rayon::broadcast(|_| ());
     // As `sph run` does: the stepping loop on a worker of the pool (started from outside,
     // every parallel loop would pass through rayon's global queue, which allocates).
