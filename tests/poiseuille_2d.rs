@@ -51,3 +51,32 @@ fn lattice_corrected_viscosity_follows_the_series_solution_to_steady_state() {
 fn dynamic_particles_follow_the_start_up_series_solution() {
     channel::poiseuille(Wall::Dynamic, Level::Full).assert_passed();
 }
+
+/// The scene's `Laminar(lattice_correction: true)` divides `nu` by the operator's response
+/// on the scene's lattice (Wendland C2, `h = 1.414 dx`, 2D: 0.980), and leaves it alone
+/// without the flag.
+#[test]
+fn the_lattice_correction_divides_nu_by_the_response_of_the_scene_lattice() {
+    use sph_core::forces::laminar_viscosity::{KinematicViscosity, lattice_response};
+    use sph_core::kernel::{Kernel, WendlandC2};
+    use sph_scene::{AnySimulation, BuildOptions};
+    use sph_validate::support::scene;
+    let nu_of = |overrides: &[&str]| {
+        let s = scene("poiseuille_2d.ron", overrides);
+        let AnySimulation::Two(sim) = sph_scene::build(&s, &BuildOptions::default()).unwrap()
+        else {
+            unreachable!("2D")
+        };
+        sim.world().resource::<KinematicViscosity>().0[0]
+    };
+    let (dx, h) = (2.5e-5, 1.414 * 2.5e-5);
+    let response = lattice_response(&Kernel::<WendlandC2>::new(h, 2), dx, 2, 0.01 * h * h);
+    assert!((response - 0.980).abs() < 1e-3, "{response}");
+    assert_eq!(nu_of(&[]), 1e-6);
+    let corrected = nu_of(&[r#"viscosity={"Laminar": {"lattice_correction": true}}"#]);
+    assert!(
+        (corrected - 1e-6 / response).abs() < 1e-18,
+        "{corrected} against {}",
+        1e-6 / response
+    );
+}
