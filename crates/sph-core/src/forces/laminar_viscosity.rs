@@ -16,8 +16,9 @@
 //! on that lattice (Poiseuille within 0.07 %). Where the particles leave the lattice (the
 //! Taylor-Green vortex with shifting) the correction is no longer exact and only adds to
 //! the other dissipation there: the vortex's decay rate at 50 x 50 goes from +2.1 % to
-//! +6.8 % (measured 2026-12-18). Off by default, the operator of Morris et al. and of the
-//! peer codes.
+//! +6.8 % (measured 2026-12-18). The response is that of the square (cubic) lattice of
+//! spacing `dx` that blocks are filled on; particles read from a file or jittered start
+//! elsewhere. Off by default, the operator of Morris et al. and of the peer codes.
 
 use crate::builder::SimBuilder;
 use crate::interaction::{ETA2_PER_H2, Neighbour, PairStage, PairSum, PairTerm};
