@@ -50,8 +50,8 @@ fn dam_break(overrides: &[&str]) -> (f64, f64, usize) {
 
 #[test]
 #[ignore = "misses: the heap the shipped dam break holds after its first step, measured, is \
-            489.5 bytes a particle (4,418 particles, 2.1 MiB; session 15; 495 to 504 in \
-            session 14), against 147.6 in components and arrays. The rest: the ECS's change ticks (8 bytes a component) \
+            489.5 to 492.1 bytes a particle (4,418 particles, 2.1 MiB; sessions 15 and 16; \
+            495 to 504 in session 14), against 147.6 in components and arrays. The rest: the ECS's change ticks (8 bytes a component) \
             and entity records, the symplectic copies (40), the cell grid (23), the pair \
             terms' factors (16), and fixed costs (schedules, probes) that weigh more on a \
             small scene; see BENCHMARKS.md"]
@@ -106,12 +106,11 @@ fn the_heap_held_at_20k_particles_stays_within_5_percent_of_its_measured_figure(
 }
 
 /// Heap bevy holds for `n` entities spawned in one batch of `make(i)` into a fresh world,
-/// per entity.
+/// per entity. The caller holds [`MEASURING`].
 fn entity_cost<B>(n: usize, make: impl Fn(u32) -> B) -> f64
 where
     B: bevy_ecs::bundle::Bundle<Effect: bevy_ecs::bundle::NoBundleEffect>,
 {
-    let _alone = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
     let mut world = bevy_ecs::world::World::new();
     let before = live_bytes().expect("the counting allocator is installed");
     let batch: Vec<B> = (0..n as u32).map(make).collect();
@@ -140,6 +139,8 @@ fn an_entity_per_particle_and_the_arrays_alone_hold_more_than_150_bytes_a_partic
         "dam_break_2d.ron",
         &["resolution.dx=0.01", "integrator=Leapfrog"],
     );
+    // Held throughout: the build allocates, and so would count in another test's window.
+    let _alone = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
     let AnySimulation::Two(mut sim) =
         sph_scene::build(&s, &BuildOptions::default()).expect("the dam break builds")
     else {
