@@ -38,6 +38,10 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// Held by each test throughout: the count is of the whole process, and `cargo test` runs
+/// the tests as threads of one.
+static ALONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Allocations per step over 200 steps after a warm-up, and the (size, alignment) of the
 /// last ones (up to [`SEEN`]) when there were any.
 fn allocations_per_step(extra: &[&str]) -> (f64, Vec<(usize, usize)>) {
@@ -79,6 +83,7 @@ fn allocations_per_step(extra: &[&str]) -> (f64, Vec<(usize, usize)>) {
 
 #[test]
 fn a_step_allocates_nothing_in_steady_state() {
+    let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
     for (what, extra) in [
         ("velocity Verlet", &[][..]),
         ("symplectic", &["integrator=Symplectic"][..]),
@@ -90,4 +95,47 @@ fn a_step_allocates_nothing_in_steady_state() {
             "{what}: the last allocations (bytes, alignment), newest first: {last:?}"
         );
     }
+}
+
+/// The same when one worker of the pool sat out the whole warm-up, as on a loaded machine:
+/// worker 1 spins in a job of its own while worker 0 takes the first 100 steps alone, then
+/// joins in. Its first stripes of the pair pass must find their buffer sized (they
+/// allocated 7,168 and 3,072 bytes in a full `cargo nextest` run of session 16, when the
+/// worker took its first stripe inside the count).
+#[test]
+fn a_worker_that_sat_out_the_warm_up_allocates_nothing_when_it_joins_in() {
+    let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("a pool");
+    let mut sim = dam_break(0.04, &[]);
+    let release = Arc::new(AtomicBool::new(false));
+    let held = Arc::clone(&release);
+    pool.spawn_broadcast(move |ctx| {
+        if ctx.index() == 1 {
+            while !held.load(Ordering::Acquire) {
+                std::hint::spin_loop();
+            }
+        }
+    });
+    pool.install(|| {
+        for _ in 0..100 {
+            sim.step().expect("stable");
+        }
+    });
+    release.store(true, Ordering::Release);
+    // Both workers have taken a job by now (the broadcast), so crossbeam's records exist.
+    pool.broadcast(|_| ());
+    let per_step = pool.install(|| {
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let steps = 200;
+        for _ in 0..steps {
+            sim.step().expect("stable");
+        }
+        (ALLOCATIONS.load(Ordering::Relaxed) - before) as f64 / steps as f64
+    });
+    assert_eq!(per_step, 0.0);
 }

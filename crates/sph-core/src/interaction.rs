@@ -617,6 +617,21 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
         terms.blocks.resize_with(workers, Mutex::default);
     }
     let blocks = &terms.blocks[..workers];
+    // Room for every candidate in every worker's buffer, given here rather than by each
+    // worker when it first takes a stripe: which worker takes which stripe depends on the
+    // machine's scheduling, and a worker kept off its core through the first steps would
+    // otherwise allocate its buffer in a later step. Grown in powers of two as the densest
+    // cell fills up (rarely, after the first steps).
+    let room = grid.max_candidates().next_power_of_two();
+    for block in blocks {
+        let mut block = block
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        if block.nbrs.len() < room {
+            block.nbrs.resize(room, Neighbour::default());
+            block.reaction.resize(room, PairSum::default());
+        }
+    }
     let block_of_worker = || {
         let w = rayon::current_thread_index().unwrap_or(workers - 1);
         blocks[w.min(workers - 1)]
@@ -624,25 +639,18 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     };
     if let Some(stripes) = stripes {
-        let room = grid.max_candidates().next_power_of_two();
         // Stripe s adds only to its own particles and the next stripe's, so stripes of one
         // colour never add to the same particle.
         for colour in 0..2 {
             for_each_stripe(colour, stripes, |s| {
                 let mut block = block_of_worker();
                 let block = &mut *block;
-                // Room for every candidate, grown in powers of two as the densest
-                // cell fills up (rarely, after the first steps).
-                if block.nbrs.len() < room {
-                    block.nbrs.resize(room, Neighbour::default());
-                    block.reaction.resize(room, PairSum::default());
-                }
                 grid.for_each_forward(s, |a, runs| {
                     let mut count = 0;
                     let ab = (a, bmax(a));
                     // SAFETY: the runs index the grid's particles, which are those of
                     // `p.pos` (checked above), and `block.nbrs` has room for every
-                    // candidate.
+                    // candidate (sized above).
                     if ab.1 == usize::MAX {
                         runs.for_each(|run| unsafe {
                             block.scan_into::<false>(&mut count, &p.pos, ab, run, r2max)
