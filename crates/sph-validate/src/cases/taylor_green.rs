@@ -4,6 +4,11 @@
 //! 100 x 100 particles, and the error must fall as the resolution rises (50, 100, 200 in the
 //! full run; 50, 100 in the quick one: at 25 x 25 the error is 136 %, and between 40 and
 //! 60 it changes sign, so no coarser pair shows the trend).
+//!
+//! The kinetic energy decays as `exp(-16 pi^2 t / Re)`; half the rate fitted to its
+//! logarithm is held to the same 5 %, a known miss: the particles' energy decays faster than
+//! their largest speed (see [`KINETIC_MISS`]). Its error, unlike the largest speed's, falls
+//! with resolution, and a check holds that.
 
 use super::percent;
 use crate::support::{scene, series};
@@ -32,13 +37,21 @@ pub fn decay_rate(rows: &[Vec<f64>], t0: f64, t1: f64) -> f64 {
     -crate::slope(&pts).unwrap_or(f64::NAN)
 }
 
+/// The metric of the kinetic-energy checks.
+pub const KINETIC_METRIC: &str =
+    "kinetic-energy decay-rate error |k_E/2 - 8 pi^2/Re| / (8 pi^2/Re)";
+
+/// Why the kinetic-energy checks miss their floor, with the figures measured on 2026-12-21.
+pub const KINETIC_MISS: &str = "the kinetic energy decays faster than the largest speed: +10.6 % at 50 x 50, +7.5 % at 100 x 100, +5.4 % at 200 x 200 (the largest speed: +2.1 %, -1.6 %, +3.6 %); the excess falls by 1.4x each time dx halves, about as dx^0.5. At 50 x 50 the excess grows with the sound speed (+35.8 % with c0 = 20 m/s) and falls as the shifting grows (A = 2: +40.4 %, 4: +14.2 %, 6: +10.6 %; none: +108 %), the marks of the dissipation by particle disorder in weakly compressible SPH; correcting each velocity to its shifted position leaves it at +10.8 %";
+
 /// The resolutions (particles per side) of a level.
 pub fn resolutions(level: Level) -> &'static [usize] {
     level.pick(&[50, 100], &[50, 100, 200])
 }
 
 /// The case: one check per resolution against the 5 % floor (doubled at the quick level),
-/// and one that the error falls from the coarsest to the finest, a known miss: from 50 to
+/// one per resolution of the kinetic energy's decay (a known miss, [`KINETIC_MISS`]) and one
+/// that its error falls from the coarsest to the finest, and one that the speed's error falls from the coarsest to the finest, a known miss: from 50 to
 /// 200 the error changes sign between 50 and 100 and is as large at 200 as at 50, and at 50
 /// and 100 both errors are of the size of their sensitivity to round-off.
 pub fn run(level: Level) -> Outcome {
@@ -49,7 +62,9 @@ pub fn run(level: Level) -> Outcome {
 pub fn at(sides: &[usize], level: Level) -> Outcome {
     let mut checks = vec![];
     let mut curves = vec![];
+    let mut energies = vec![];
     let mut errors = vec![];
+    let mut energy_errors = vec![];
     let mut total = 0.0;
     for &n in sides {
         let scene = scene(
@@ -76,7 +91,41 @@ pub fn at(sides: &[usize], level: Level) -> Outcome {
             format!("{n} x {n}"),
             rows.iter().map(|r| (r[0], r[1])).collect(),
         ));
+        // E = E0 exp(-2 k t): half the fitted rate is the speed's.
+        let energy = series(&log, "kinetic_energy");
+        let error = (decay_rate(energy, 0.1, 1.0) / 2.0 - RATE) / RATE;
+        energy_errors.push(error.abs());
+        checks.push(
+            Check {
+                case: "taylor_green",
+                method: format!("{n} x {n}"),
+                metric: KINETIC_METRIC.into(),
+                value: percent(error.abs()),
+                floor: Floor::Below(percent(level.analytic_floor(0.05))),
+                unit: "%",
+                known_miss: None,
+                wall_seconds,
+            }
+            .known_miss(KINETIC_MISS),
+        );
+        let e0 = energy.first().map_or(1.0, |r| r[1]);
+        energies.push(Curve::markers(
+            format!("{n} x {n}"),
+            energy.iter().map(|r| (r[0], r[1] / e0)).collect(),
+        ));
     }
+    energies.insert(
+        0,
+        Curve::line(
+            "exp(-16 pi^2 t / Re)",
+            (0..=50)
+                .map(|i| {
+                    let t = i as f64 / 50.0;
+                    (t, (-2.0 * RATE * t).exp())
+                })
+                .collect(),
+        ),
+    );
     let v0 = curves[0].points.first().map_or(1.0, |p| p.1);
     curves.insert(
         0,
@@ -101,20 +150,40 @@ pub fn at(sides: &[usize], level: Level) -> Outcome {
         wall_seconds: total,
     };
     trend = trend.known_miss(if sides.contains(&200) {
-        "with h/dx fixed at 1.414 the SPH error does not vanish as dx falls (Quinlan, Basa & Lastiwka 2006): +3.17 % at 50 x 50, -0.83 % at 100 x 100, +3.3 % at 200 x 200"
+        "with h/dx fixed at 1.414 the SPH error does not vanish as dx falls (Quinlan, Basa & Lastiwka 2006): +2.10 % at 50 x 50, -1.59 % at 100 x 100, +3.62 % at 200 x 200 (2026-12-21; +3.17, -0.83 and +3.3 % on 2026-12-15, before the pair pass's summation order changed); the kinetic energy's error falls (10.6, 7.5, 5.4 %)"
     } else {
         "at 50 x 50 and finer the error is a few per cent and sensitive to round-off: a change of the density by 1e-13 of itself moves it at 50 x 50 from 3.17 % to 1.66 %, and the new summation order of the pair pass from 3.17 % to 0.59 % (and at 100 x 100 from 0.83 % to 1.32 %), so the ratio of two such errors does not measure convergence"
     });
     checks.push(trend);
+    checks.push(Check {
+        case: "taylor_green",
+        method: format!("{} to {}", sides[0], sides[sides.len() - 1]),
+        metric: "kinetic-energy error, finest / coarsest (falls with resolution)".into(),
+        value: energy_errors[energy_errors.len() - 1] / energy_errors[0],
+        floor: Floor::Below(1.0),
+        unit: "",
+        known_miss: None,
+        wall_seconds: total,
+    });
     Outcome {
         checks,
-        plots: vec![Plot {
-            file: "taylor_green_decay.png".into(),
-            title: "Taylor-Green vortex, Re = 100: largest speed".into(),
-            x_label: "t (s)".into(),
-            y_label: "max |v| (m/s)".into(),
-            curves,
-            log_y: true,
-        }],
+        plots: vec![
+            Plot {
+                file: "taylor_green_decay.png".into(),
+                title: "Taylor-Green vortex, Re = 100: largest speed".into(),
+                x_label: "t (s)".into(),
+                y_label: "max |v| (m/s)".into(),
+                curves,
+                log_y: true,
+            },
+            Plot {
+                file: "taylor_green_energy.png".into(),
+                title: "Taylor-Green vortex, Re = 100: kinetic energy".into(),
+                x_label: "t (s)".into(),
+                y_label: "E / E(0)".into(),
+                curves: energies,
+                log_y: true,
+            },
+        ],
     }
 }
