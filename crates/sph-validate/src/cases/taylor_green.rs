@@ -42,7 +42,7 @@ pub const KINETIC_METRIC: &str =
     "kinetic-energy decay-rate error |k_E/2 - 8 pi^2/Re| / (8 pi^2/Re)";
 
 /// Why the kinetic-energy checks miss their floor, with the figures measured on 2026-12-21.
-pub const KINETIC_MISS: &str = "the kinetic energy decays faster than the largest speed: +10.6 % at 50 x 50, +7.5 % at 100 x 100, +5.4 % at 200 x 200 (the largest speed: +2.1 %, -1.6 %, +3.6 %); the excess falls by 1.4x each time dx halves, about as dx^0.5. At 50 x 50 the excess grows with the sound speed (+35.8 % with c0 = 20 m/s) and falls as the shifting grows (A = 2: +40.4 %, 4: +14.2 %, 6: +10.6 %; none: +108 %), the marks of the dissipation by particle disorder in weakly compressible SPH; correcting each velocity to its shifted position leaves it at +10.8 %";
+pub const KINETIC_MISS: &str = "the kinetic energy decays faster than the largest speed: +10.6 % at 50 x 50, +7.5 % at 100 x 100, +5.4 % at 200 x 200 (the largest speed: +2.1 %, -1.6 %, +3.6 %); the excess falls by 1.4x each time dx halves, about as dx^0.5. At 50 x 50 the excess grows with the sound speed (+35.8 % with c0 = 20 m/s) and with the background pressure (600, 2000, 5000 Pa: +9.3, +18.7, +52.4 %), and falls as the shifting grows (A = 2: +40.4 %, 4: +14.2 %, 6: +10.6 %; none: +108 %) and with a wider kernel (h = 2 dx: +5.2 %): the marks of the pressure gradient's error on disordered particles, which a transport-velocity formulation (Adami, Hu & Adams 2013) removes and the framework does not have. Correcting each velocity to its shifted position leaves it at +10.8 %";
 
 /// The resolutions (particles per side) of a level.
 pub fn resolutions(level: Level) -> &'static [usize] {
