@@ -14,11 +14,13 @@ SCRIPT = (HERE / "sweeps.sh").read_text()
 CASES = [
     ("taylor_green", "Taylor-Green vortex, Re = 100, to t = 0.5 s",
      "base: the shipped scene at dx = 0.025 (40 x 40 particles): Wendland C2, summation density, "
-     "laminar viscosity, symplectic, safety 0.2, shifting A = 6. Caution: 40 x 40 lies where the "
-     "decay-rate error changes sign with resolution (the validation case measured +136 % at "
-     "25 x 25, +3.2 % at 50 x 50, -0.8 % at 100 x 100 over t in [0.1, 1] s), so a change of "
-     "one factor there moves the error erratically (in the sweeps of 2026-12-18 safety 0.3 gave 4.9 %, "
-     "0.2 and 0.4 gave 31 % and 16 %); the resolution table is the one to read first", [0.02, 0.05]),
+     "laminar viscosity, symplectic, safety 0.2, shifting A = 6. The error is that of the kinetic "
+     "energy's decay rate (swept again on 2026-12-21; the other cases' sweeps are of 2026-12-18). "
+     "Until 2026-12-21 it was the largest speed's, which at 40 x 40 carries the particles' noise: "
+     "safety 0.1, 0.2, 0.3 and 0.4 gave +11, +31, -4.9 and +16 % on the speed and +16.4, +17.0, "
+     "+16.2 and +17.8 % on the energy. The validation case checks both (`tests/taylor_green_2d.rs`; "
+     "at 50, 100 and 200 particles a side the energy's rate is 10.6, 7.5 and 5.4 % too high)",
+     [0.1, 0.2]),
     ("poiseuille", "Poiseuille start-up, to t = 0.4 s",
      "base: the shipped scene (dx = L/40): Wendland C2, continuity density, laminar viscosity, "
      "generalised walls, symplectic, safety 0.2, no shifting", [0.02, 0.05]),
@@ -79,7 +81,9 @@ out.append(
     "outputs=[] --out docs/tradeoffs/CASE/FACTOR`), then `python3 docs/tradeoffs/tables.py > "
     "docs/tradeoffs.md`. Each sweep varies one factor from the case's base set-up; the error "
     "is the case's validation metric (`sph_validate::metrics`); wall seconds are for the whole "
-    "run with 2 threads, one run at a time. The sweeps ran beside other work on the machine, "
+    "run with 2 threads, one run at a time; heap bytes/particle is the heap the simulation held "
+    "at the end of the run over its fluid and wall particles (`heap_bytes_per_particle` of "
+    "`summary.json`: the ECS's records and tables, the arrays, the grid and every buffer). The sweeps ran beside other work on the machine, "
     "so the wall times are comparable within a table and only roughly between tables. "
     "Precision: positions and all arithmetic are f64 only (no f32 option), so there is no "
     "precision sweep.\n")
@@ -94,12 +98,13 @@ for case, title, base, thresholds in CASES:
         rows = read(path)
         key = [k for k in rows[0].keys() if k not in (
             "run", "status", "fluid_particles", "steps", "wall_seconds",
-            "particle_steps_per_second", "bytes_per_particle", "peak_memory_mib",
+            "particle_steps_per_second", "bytes_per_particle", "heap_bytes_per_particle",
+            "peak_memory_mib",
             "metric", "error", "diagnosis")][0]
         metric = next((r["metric"] for r in rows if r["metric"]), "")
         out.append(f"\n### {factor} (`{key}`)\n")
         out.append(f"\n`{command(case, factor)}` ([Pareto plot]({case}/{factor}/pareto.png)); error: {metric}.\n")
-        out.append("\n| value | status | fluid particles | steps | wall s | particle-steps/s | bytes/particle | peak MiB | error |")
+        out.append("\n| value | status | fluid particles | steps | wall s | particle-steps/s | heap bytes/particle | peak MiB | error |")
         out.append("|---|---|---|---|---|---|---|---|---|")
         for r in rows:
             err = f"{100 * float(r['error']):.3g} %" if r["error"] else "-"
@@ -107,7 +112,7 @@ for case, title, base, thresholds in CASES:
             out.append(
                 f"| {short(r[key])} | {status} | {r['fluid_particles']} | {r['steps']} | "
                 f"{fmt(r['wall_seconds'])} | {fmt(r['particle_steps_per_second'])} | "
-                f"{fmt(r['bytes_per_particle'])} | {fmt(r['peak_memory_mib'])} | {err} |")
+                f"{fmt(r['heap_bytes_per_particle'])} | {fmt(r['peak_memory_mib'])} | {err} |")
             if r["error"]:
                 everything.append((float(r["wall_seconds"]), float(r["error"]), factor, short(r[key])))
         bad = [r for r in rows if r["status"] != "completed"]

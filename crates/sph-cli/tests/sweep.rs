@@ -71,7 +71,7 @@ fn a_sweep_records_cost_and_accuracy_of_every_combination() {
             assert_eq!(row[col("status")], "completed", "{row:?}");
             let e: f64 = row[col("error")].parse().unwrap();
             assert!(e.is_finite() && e > 0.0);
-            assert!(row[col("metric")].starts_with("decay-rate error"));
+            assert!(row[col("metric")].starts_with("kinetic-energy decay-rate error"));
             assert!(row[col("wall_seconds")].parse::<f64>().unwrap() > 0.0);
             assert!(
                 row[col("particle_steps_per_second")]

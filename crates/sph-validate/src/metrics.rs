@@ -3,17 +3,23 @@
 //!
 //! | scene | metric |
 //! |---|---|
-//! | `taylor_green_2d` | decay-rate error `|k - 8 pi^2/Re| / (8 pi^2/Re)`, `k` fitted to `ln max|v|` over t in [0.1, 1] s (or the run's end) |
+//! | `taylor_green_2d` | kinetic-energy decay-rate error `|k - 8 pi^2/Re| / (8 pi^2/Re)`, `2 k` fitted to `ln E` over t in [0.1, 1] s (or the run's end) |
 //! | `poiseuille_2d`, `couette_2d` | velocity-profile L2 error against the series solution at the last sample |
 //! | `dam_break_2d` | largest front deviation from DualSPHysics over T = t sqrt(2g/L) in [0.5, 2.5] (or the run's end) |
 //!
+//! The Taylor-Green vortex is measured on its kinetic energy, not on its largest speed (the
+//! validation case checks both): the largest speed of a few thousand particles carries their
+//! noise, so at 40 x 40 its decay rate moved from +11 % to +31 %, -4.9 % and +16 % as the
+//! time-step safety went from 0.1 to 0.4, where the energy's moved from +16.4 % to +17.0 %,
+//! +16.2 % and +17.8 % (2026-12-21), and a sweep should show what a setting does.
+//!
 //! ```
 //! use sph_core::probes::{ProbeLog, ProbeSeries};
-//! // A vortex decaying exactly at 8 pi^2 / Re.
+//! // A vortex decaying exactly at 8 pi^2 / Re: its energy at twice the rate.
 //! let k = sph_validate::cases::taylor_green::RATE;
-//! let rows = (0..=50).map(|i| { let t = i as f64 / 50.0; vec![t, (-k * t).exp()] }).collect();
+//! let rows = (0..=50).map(|i| { let t = i as f64 / 50.0; vec![t, (-2.0 * k * t).exp()] }).collect();
 //! let log = ProbeLog { series: vec![ProbeSeries {
-//!     name: "max_speed".into(), columns: vec!["t".into(), "v_max".into()], rows }] };
+//!     name: "kinetic_energy".into(), columns: vec!["t".into(), "e_kin".into()], rows }] };
 //! let a = sph_validate::metrics::accuracy("taylor_green_2d", &log).unwrap();
 //! assert!(a.error < 1e-9);
 //! ```
@@ -53,16 +59,17 @@ fn rows<'a>(log: &'a ProbeLog, name: &str) -> Result<&'a [Vec<f64>], String> {
 pub fn accuracy(stem: &str, log: &ProbeLog) -> Result<Accuracy, String> {
     match stem {
         "taylor_green_2d" => {
-            let rows = rows(log, "max_speed")?;
+            let rows = rows(log, "kinetic_energy")?;
             let end = rows.last().map_or(0.0, |r| r[0]).min(1.0);
             if end < 0.3 {
                 return Err(format!(
                     "the decay rate needs samples up to t >= 0.3 s; the run ends at {end} s"
                 ));
             }
-            let k = taylor_green::decay_rate(rows, 0.1, end);
+            // E = E0 exp(-2 k t).
+            let k = taylor_green::decay_rate(rows, 0.1, end) / 2.0;
             Ok(Accuracy {
-                metric: format!("decay-rate error over t in [0.1, {end:.2}] s"),
+                metric: format!("kinetic-energy decay-rate error over t in [0.1, {end:.2}] s"),
                 error: ((k - taylor_green::RATE) / taylor_green::RATE).abs(),
             })
         }
