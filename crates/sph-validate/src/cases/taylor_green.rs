@@ -49,11 +49,12 @@ pub fn resolutions(level: Level) -> &'static [usize] {
     level.pick(&[50, 100], &[50, 100, 200])
 }
 
-/// The case: one check per resolution against the 5 % floor (doubled at the quick level),
-/// one per resolution of the kinetic energy's decay (a known miss, [`KINETIC_MISS`]) and one
-/// that its error falls from the coarsest to the finest, and one that the speed's error falls from the coarsest to the finest, a known miss: from 50 to
-/// 200 the error changes sign between 50 and 100 and is as large at 200 as at 50, and at 50
-/// and 100 both errors are of the size of their sensitivity to round-off.
+/// The case: one check per resolution of the largest speed's decay against the 5 % floor
+/// (doubled at the quick level) and one of the kinetic energy's (a known miss,
+/// [`KINETIC_MISS`]); one that the speed's error falls from the coarsest to the finest, a
+/// known miss (from 50 to 200 the error changes sign between 50 and 100 and is as large at
+/// 200 as at 50, and at 50 and 100 both errors are of the size of their sensitivity to
+/// round-off); and one that the energy's error falls.
 pub fn run(level: Level) -> Outcome {
     at(resolutions(level), level)
 }
