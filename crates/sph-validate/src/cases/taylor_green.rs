@@ -74,20 +74,23 @@ pub fn at(sides: &[usize], level: Level) -> Outcome {
         );
         let ((_, log), wall_seconds) = timed(|| crate::support::run(&scene));
         total += wall_seconds;
-        let rows = series(&log, "max_speed");
-        let rate = decay_rate(rows, 0.1, 1.0);
-        let error = (rate - RATE) / RATE;
-        errors.push(error.abs());
-        checks.push(Check {
+        let decay = |metric: &str, error: f64| Check {
             case: "taylor_green",
             method: format!("{n} x {n}"),
-            metric: "decay-rate error |k - 8 pi^2/Re| / (8 pi^2/Re)".into(),
+            metric: metric.into(),
             value: percent(error.abs()),
             floor: Floor::Below(percent(level.analytic_floor(0.05))),
             unit: "%",
             known_miss: None,
             wall_seconds,
-        });
+        };
+        let rows = series(&log, "max_speed");
+        let error = (decay_rate(rows, 0.1, 1.0) - RATE) / RATE;
+        errors.push(error.abs());
+        checks.push(decay(
+            "decay-rate error |k - 8 pi^2/Re| / (8 pi^2/Re)",
+            error,
+        ));
         curves.push(Curve::markers(
             format!("{n} x {n}"),
             rows.iter().map(|r| (r[0], r[1])).collect(),
@@ -96,76 +99,41 @@ pub fn at(sides: &[usize], level: Level) -> Outcome {
         let energy = series(&log, "kinetic_energy");
         let error = (decay_rate(energy, 0.1, 1.0) / 2.0 - RATE) / RATE;
         energy_errors.push(error.abs());
-        checks.push(
-            Check {
-                case: "taylor_green",
-                method: format!("{n} x {n}"),
-                metric: KINETIC_METRIC.into(),
-                value: percent(error.abs()),
-                floor: Floor::Below(percent(level.analytic_floor(0.05))),
-                unit: "%",
-                known_miss: None,
-                wall_seconds,
-            }
-            .known_miss(KINETIC_MISS),
-        );
+        checks.push(decay(KINETIC_METRIC, error).known_miss(KINETIC_MISS));
         let e0 = energy.first().map_or(1.0, |r| r[1]);
         energies.push(Curve::markers(
             format!("{n} x {n}"),
             energy.iter().map(|r| (r[0], r[1] / e0)).collect(),
         ));
     }
-    energies.insert(
-        0,
-        Curve::line(
-            "exp(-16 pi^2 t / Re)",
-            (0..=50)
-                .map(|i| {
-                    let t = i as f64 / 50.0;
-                    (t, (-2.0 * RATE * t).exp())
-                })
-                .collect(),
-        ),
-    );
+    energies.insert(0, exponential("exp(-16 pi^2 t / Re)", 1.0, 2.0 * RATE));
     let v0 = curves[0].points.first().map_or(1.0, |p| p.1);
-    curves.insert(
-        0,
-        Curve::line(
-            "exp(-8 pi^2 t / Re)",
-            (0..=50)
-                .map(|i| {
-                    let t = i as f64 / 50.0;
-                    (t, v0 * (-RATE * t).exp())
-                })
-                .collect(),
-        ),
-    );
-    let mut trend = Check {
+    curves.insert(0, exponential("exp(-8 pi^2 t / Re)", v0, RATE));
+    let trend = |metric: &str, errors: &[f64]| Check {
         case: "taylor_green",
         method: format!("{} to {}", sides[0], sides[sides.len() - 1]),
-        metric: "finest error / coarsest error (falls with resolution)".into(),
+        metric: metric.into(),
         value: errors[errors.len() - 1] / errors[0],
         floor: Floor::Below(1.0),
         unit: "",
         known_miss: None,
         wall_seconds: total,
     };
-    trend = trend.known_miss(if sides.contains(&200) {
-        "with h/dx fixed at 1.414 the SPH error does not vanish as dx falls (Quinlan, Basa & Lastiwka 2006): +2.10 % at 50 x 50, -1.59 % at 100 x 100, +3.62 % at 200 x 200 (2026-12-21; +3.17, -0.83 and +3.3 % on 2026-12-15, before the pair pass's summation order changed); the kinetic energy's error falls (10.6, 7.5, 5.4 %)"
-    } else {
-        "at 50 x 50 and finer the error is a few per cent and sensitive to round-off: a change of the density by 1e-13 of itself moves it at 50 x 50 from 3.17 % to 1.66 %, and the new summation order of the pair pass from 3.17 % to 0.59 % (and at 100 x 100 from 0.83 % to 1.32 %), so the ratio of two such errors does not measure convergence"
-    });
-    checks.push(trend);
-    checks.push(Check {
-        case: "taylor_green",
-        method: format!("{} to {}", sides[0], sides[sides.len() - 1]),
-        metric: "kinetic-energy error, finest / coarsest (falls with resolution)".into(),
-        value: energy_errors[energy_errors.len() - 1] / energy_errors[0],
-        floor: Floor::Below(1.0),
-        unit: "",
-        known_miss: None,
-        wall_seconds: total,
-    });
+    checks.push(
+        trend(
+            "finest error / coarsest error (falls with resolution)",
+            &errors,
+        )
+        .known_miss(if sides.contains(&200) {
+            "with h/dx fixed at 1.414 the SPH error does not vanish as dx falls (Quinlan, Basa & Lastiwka 2006): +2.10 % at 50 x 50, -1.59 % at 100 x 100, +3.62 % at 200 x 200 (2026-12-21; +3.17, -0.83 and +3.3 % on 2026-12-15, before the pair pass's summation order changed); the kinetic energy's error falls (10.6, 7.5, 5.4 %)"
+        } else {
+            "at 50 x 50 and finer the error is a few per cent and sensitive to round-off: a change of the density by 1e-13 of itself moves it at 50 x 50 from 3.17 % to 1.66 %, and the new summation order of the pair pass from 3.17 % to 0.59 % (and at 100 x 100 from 0.83 % to 1.32 %), so the ratio of two such errors does not measure convergence"
+        }),
+    );
+    checks.push(trend(
+        "kinetic-energy error, finest / coarsest (falls with resolution)",
+        &energy_errors,
+    ));
     Outcome {
         checks,
         plots: vec![
@@ -187,4 +155,17 @@ pub fn at(sides: &[usize], level: Level) -> Outcome {
             },
         ],
     }
+}
+
+/// `v0 exp(-rate t)` for t in [0, 1] s, as a line to draw the samples against.
+fn exponential(label: &str, v0: f64, rate: f64) -> Curve {
+    Curve::line(
+        label,
+        (0..=50)
+            .map(|i| {
+                let t = i as f64 / 50.0;
+                (t, v0 * (-rate * t).exp())
+            })
+            .collect(),
+    )
 }
