@@ -66,8 +66,7 @@ pub fn accuracy(stem: &str, log: &ProbeLog) -> Result<Accuracy, String> {
                     "the decay rate needs samples up to t >= 0.3 s; the run ends at {end} s"
                 ));
             }
-            // E = E0 exp(-2 k t).
-            let k = taylor_green::decay_rate(rows, 0.1, end) / 2.0;
+            let k = taylor_green::energy_decay_rate(rows, 0.1, end);
             Ok(Accuracy {
                 metric: format!("kinetic-energy decay-rate error over t in [0.1, {end:.2}] s"),
                 error: ((k - taylor_green::RATE) / taylor_green::RATE).abs(),

@@ -37,6 +37,12 @@ pub fn decay_rate(rows: &[Vec<f64>], t0: f64, t1: f64) -> f64 {
     -crate::slope(&pts).unwrap_or(f64::NAN)
 }
 
+/// Least-squares decay rate `k` of the speed from kinetic-energy samples (t, E), with
+/// `E = E0 exp(-2 k t)`, over `t` in `[t0, t1]`.
+pub fn energy_decay_rate(rows: &[Vec<f64>], t0: f64, t1: f64) -> f64 {
+    decay_rate(rows, t0, t1) / 2.0
+}
+
 /// The metric of the kinetic-energy checks.
 pub const KINETIC_METRIC: &str =
     "kinetic-energy decay-rate error |k_E/2 - 8 pi^2/Re| / (8 pi^2/Re)";
@@ -95,9 +101,8 @@ pub fn at(sides: &[usize], level: Level) -> Outcome {
             format!("{n} x {n}"),
             rows.iter().map(|r| (r[0], r[1])).collect(),
         ));
-        // E = E0 exp(-2 k t): half the fitted rate is the speed's.
         let energy = series(&log, "kinetic_energy");
-        let error = (decay_rate(energy, 0.1, 1.0) / 2.0 - RATE) / RATE;
+        let error = (energy_decay_rate(energy, 0.1, 1.0) - RATE) / RATE;
         energy_errors.push(error.abs());
         checks.push(decay(KINETIC_METRIC, error).known_miss(KINETIC_MISS));
         let e0 = energy.first().map_or(1.0, |r| r[1]);
