@@ -12,6 +12,7 @@ pub fn check(args: &SceneArgs, registry: &Registry) -> u8 {
     };
     let opts = BuildOptions {
         run_dir: Some(std::env::temp_dir()),
+        registry: Some(registry.clone()),
     };
     match sph_scene::build(&scene, &opts) {
         Ok(sim) => {
@@ -51,6 +52,7 @@ pub fn inspect(args: &InspectArgs, registry: &Registry) -> u8 {
     }
     let opts = BuildOptions {
         run_dir: Some(std::env::temp_dir()),
+        registry: Some(registry.clone()),
     };
     let before = heap::live_bytes();
     let mut sim = match sph_scene::build(&scene, &opts) {

@@ -168,6 +168,7 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
     }
     let opts = BuildOptions {
         run_dir: Some(dir.clone()),
+        registry: Some(registry.clone()),
     };
     let heap_before = crate::heap::live_bytes();
     let mut sim = match sph_scene::build(&scene, &opts) {
@@ -218,6 +219,7 @@ pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
     }
     let opts = BuildOptions {
         run_dir: Some(dir.to_path_buf()),
+        registry: Some(registry.clone()),
     };
     let heap_before = crate::heap::live_bytes();
     let mut sim = match sph_scene::build(&scene, &opts) {

@@ -6,6 +6,7 @@ use crate::forces::body::{BodyForce, BodyForceModel, body_force};
 use crate::interaction::{PairStage, PairTerm, PairTerms, pair_pass};
 use crate::kernel::{Kernel, KernelKind};
 use crate::material::{Material, MaterialId, Materials};
+use crate::model::BuildError;
 use crate::motion::{WallMotion, WallMotionFn, WallMotions, move_walls};
 use crate::neighbours::{NeighbourGrid, NeighbourList, build_neighbour_list, wrap_periodic};
 use crate::particles::{Particles, build_neighbours, gather, scatter};
@@ -167,6 +168,12 @@ pub struct OutputInterval(pub f64);
 
 type Inserter = Box<dyn Fn(&mut EntityWorldMut) + Send + Sync>;
 
+/// Inserts a field's components into the spawned particles: the world, the fluid and the
+/// wall entities (in spawn order), and the value a fluid particle's block sets for a field
+/// (by name and particle index), if any.
+type FieldInserter =
+    Box<dyn FnOnce(&mut World, &[Entity], &[Entity], &dyn Fn(&str, usize) -> Option<Vec<f64>>)>;
+
 /// Collects what the models of a scene contribute, then [`finish`](Self::finish)es into a
 /// [`Simulation`].
 pub struct SimBuilder<V: Vector> {
@@ -188,6 +195,11 @@ pub struct SimBuilder<V: Vector> {
     shape_motion: Vec<Option<u16>>,
     current_shape: usize,
     neighbour_list: bool,
+    /// The fluid particles of each block (start, end).
+    block_ranges: Vec<(usize, usize)>,
+    block_fields: Vec<crate::field::BlockField>,
+    field_inserters: Vec<FieldInserter>,
+    errors: Vec<String>,
 }
 
 fn record<C>(fluid: bool, wall: bool) -> ComponentRecord {
@@ -275,6 +287,10 @@ impl<V: Vector> SimBuilder<V> {
             shape_motion: Vec::new(),
             current_shape: 0,
             neighbour_list: false,
+            block_ranges: Vec::new(),
+            block_fields: Vec::new(),
+            field_inserters: Vec::new(),
+            errors: Vec::new(),
         };
         b.persist_component::<Position<V>>()
             .persist_component::<Velocity<V>>()
@@ -313,6 +329,11 @@ impl<V: Vector> SimBuilder<V> {
     /// [`with_kernel!`](crate::with_kernel).
     pub fn kernel(&self) -> KernelKind {
         self.config.kernel
+    }
+
+    /// The world as built so far.
+    pub fn world(&self) -> &World {
+        &self.world
     }
 
     /// The world, for resources a model needs at build time.
@@ -382,7 +403,9 @@ impl<V: Vector> SimBuilder<V> {
         self.add_systems(SphSet::Forces, body_force::<V, F>)
     }
 
-    fn record<C>(&mut self, fluid: bool, wall: bool) {
+    /// Records that fluid and/or wall particles carry component `C` (for `sph inspect` and
+    /// the bytes per particle).
+    pub(crate) fn record_component<C>(&mut self, fluid: bool, wall: bool) {
         let r = record::<C>(fluid, wall);
         match self.components.iter_mut().find(|c| c.name == r.name) {
             Some(c) => {
@@ -395,7 +418,7 @@ impl<V: Vector> SimBuilder<V> {
 
     /// Attaches component `c` to every fluid particle.
     pub fn fluid_component<C: Component + Clone>(&mut self, c: C) -> &mut Self {
-        self.record::<C>(true, false);
+        self.record_component::<C>(true, false);
         self.fluid_extra.push(Box::new(move |e| {
             e.insert(c.clone());
         }));
@@ -404,7 +427,7 @@ impl<V: Vector> SimBuilder<V> {
 
     /// Attaches component `c` to every wall particle.
     pub fn wall_component<C: Component + Clone>(&mut self, c: C) -> &mut Self {
-        self.record::<C>(false, true);
+        self.record_component::<C>(false, true);
         self.wall_extra.push(Box::new(move |e| {
             e.insert(c.clone());
         }));
@@ -439,7 +462,51 @@ impl<V: Vector> SimBuilder<V> {
     pub fn add_block(&mut self, particles: impl IntoIterator<Item = ParticleInit<V>>) -> &mut Self {
         self.block_start = self.fluid.len();
         self.blocks += 1;
-        self.add_fluid(particles)
+        self.add_fluid(particles);
+        self.block_ranges.push((self.block_start, self.fluid.len()));
+        self
+    }
+
+    /// Sets the initial value of field `name` (its components: one for a scalar field, one
+    /// per dimension for a vector field) on the fluid particles of the block added last by
+    /// [`Self::add_block`]. The field must be declared by some model of the simulation by
+    /// the time it is finished ([`Self::try_finish`] refuses a value for a field nobody
+    /// declares).
+    pub fn set_block_field(&mut self, name: &str, value: &[f64]) -> &mut Self {
+        let block = self.block_index();
+        self.block_fields
+            .retain(|f| !(f.block == block && f.name == name));
+        self.block_fields.push(crate::field::BlockField {
+            block,
+            name: name.to_string(),
+            value: value.to_vec(),
+        });
+        self
+    }
+
+    /// Records a problem found while models were built, reported by [`Self::try_finish`].
+    pub(crate) fn field_conflict(&mut self, message: String) {
+        self.errors.push(message);
+    }
+
+    /// Has field `F`'s components inserted into every particle at [`Self::finish`].
+    pub(crate) fn add_field_inserter<F: crate::field::Field>(&mut self, initial: F::Value<V>) {
+        use crate::field::{FieldType, FieldValue};
+        self.field_inserters
+            .push(Box::new(move |world, fluid, walls, block_value| {
+                let batch: Vec<(Entity, FieldValue<F, V>)> = fluid
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &e)| {
+                        let v = block_value(F::NAME, i).map_or(initial, |c| {
+                            <F::Value<V> as FieldType<V>>::from_components(&c)
+                        });
+                        (e, FieldValue(v))
+                    })
+                    .chain(walls.iter().map(|&e| (e, FieldValue(initial))))
+                    .collect();
+                world.insert_batch(batch);
+            }));
     }
 
     /// Index (0-based) of the block added last by [`Self::add_block`].
@@ -523,7 +590,23 @@ impl<V: Vector> SimBuilder<V> {
     }
 
     /// Spawns the particles and returns the simulation.
-    pub fn finish(mut self) -> Simulation<V> {
+    ///
+    /// # Panics
+    /// When [`Self::try_finish`] finds a problem; scene loaders call that instead.
+    pub fn finish(self) -> Simulation<V> {
+        self.try_finish()
+            .unwrap_or_else(|e| panic!("the simulation cannot be built: {e}"))
+    }
+
+    /// Checks what the models declared (the fields they read and write, the values blocks
+    /// give fields) and, if it holds together, spawns the particles and returns the
+    /// simulation.
+    pub fn try_finish(mut self) -> Result<Simulation<V>, BuildError> {
+        self.check_block_fields();
+        if let Some(e) = self.errors.first() {
+            return Err(BuildError::DataFlow(e.clone()));
+        }
+        self.add_field_passes()?;
         self.add_pair_passes();
         let volume = self.config.dx.powi(V::DIM as i32);
         let materials = std::mem::take(&mut self.config.materials);
@@ -594,6 +677,22 @@ impl<V: Vector> SimBuilder<V> {
         let mut wall_entities: Vec<Entity> = self.world.spawn_batch(still).collect();
         wall_entities.extend(self.world.spawn_batch(moving));
         self.world.entity_allocator_mut().free_many(&spare);
+        let (ranges, block_fields) = (&self.block_ranges, &self.block_fields);
+        let block_value = |name: &str, i: usize| -> Option<Vec<f64>> {
+            let block = ranges.iter().position(|&(s, e)| s <= i && i < e)?;
+            block_fields
+                .iter()
+                .find(|f| f.block == block && f.name == name)
+                .map(|f| f.value.clone())
+        };
+        for insert in std::mem::take(&mut self.field_inserters) {
+            insert(
+                &mut self.world,
+                &fluid_entities,
+                &wall_entities,
+                &block_value,
+            );
+        }
         for (entities, extra) in [
             (fluid_entities, &self.fluid_extra),
             (wall_entities, &self.wall_extra),
@@ -609,11 +708,49 @@ impl<V: Vector> SimBuilder<V> {
             }
         }
         if !self.motions.is_empty() {
-            self.record::<WallMotion<V>>(false, true);
+            self.record_component::<WallMotion<V>>(false, true);
             let motions = std::mem::take(&mut self.motions);
             self.world.insert_resource(WallMotions(motions));
             self.schedules.add(SphSet::PreStep, move_walls::<V>);
         }
-        Simulation::new(self.world, self.schedules, self.stages, self.components)
+        Ok(Simulation::new(
+            self.world,
+            self.schedules,
+            self.stages,
+            self.components,
+        ))
+    }
+
+    /// Records an error for every block value of a field that no model declares, and for one
+    /// with the wrong number of components.
+    fn check_block_fields(&mut self) {
+        let fields = self
+            .world
+            .get_resource::<crate::field::Fields>()
+            .cloned()
+            .unwrap_or_default();
+        let declared: Vec<&str> = fields.specs().iter().map(|s| s.name).collect();
+        for f in &self.block_fields {
+            let block = f.block;
+            match fields.get(&f.name) {
+                None => self.errors.push(format!(
+                    "blocks[{block}].fields: no model of this scene declares a field `{}`; declared fields: {}",
+                    f.name,
+                    if declared.is_empty() { "none".to_string() } else { declared.join(", ") }
+                )),
+                Some(spec) => {
+                    let expected = spec.initial.len();
+                    if f.value.len() != expected {
+                        self.errors.push(format!(
+                            "blocks[{block}].fields.{}: {} value(s) given; the {} field `{}` takes {expected}",
+                            f.name,
+                            f.value.len(),
+                            spec.kind.label(),
+                            f.name
+                        ));
+                    }
+                }
+            }
+        }
     }
 }

@@ -107,7 +107,7 @@ pub(crate) fn lanes(x0: f64, x1: f64) -> wide::f64x2 {
 /// (here rather than in a loop of its own, which the compiler would make a `memset` call
 /// per particle).
 #[inline(always)]
-fn complete_all<V: Vector, K: KernelShape, const ZERO: bool>(
+pub(crate) fn complete_all<V: Vector, K: KernelShape, const ZERO: bool>(
     nbrs: &mut [Neighbour<V>],
     reaction: &mut [PairSum<V>],
     kernel: &Kernel<K>,
@@ -325,9 +325,9 @@ const BLOCK: usize = 256;
 const MIN_STRIPES: usize = 4;
 
 #[derive(Default)]
-struct Block<V: Vector> {
+pub(crate) struct Block<V: Vector> {
     /// The neighbours of the particle being summed, at the front; never shrinks.
-    nbrs: Vec<Neighbour<V>>,
+    pub(crate) nbrs: Vec<Neighbour<V>>,
     /// What the neighbours receive in a sweep of each pair once.
     reaction: Vec<PairSum<V>>,
 }
@@ -408,7 +408,7 @@ impl<V: Vector> Block<V> {
     /// Puts the neighbours `b < bmax` of `a` (index, `r_ab`, `r_ab^2`) at the front of
     /// `nbrs` and returns their number.
     #[inline(always)]
-    fn collect(
+    pub(crate) fn collect(
         &mut self,
         grid: &NeighbourGrid<V>,
         pos: &[V],

@@ -18,6 +18,8 @@ pub mod density;
 pub mod diagnostics;
 pub mod domain;
 pub mod eos;
+pub mod field;
+pub mod field_pass;
 pub mod forces;
 pub mod height_gauge;
 pub mod initial;

@@ -182,6 +182,18 @@ pub enum BuildError {
         /// What it needs.
         needs: String,
     },
+    /// What the models read and write does not hold together: a field read that nothing
+    /// provides, two models writing one field in one pass, passes that depend on each other.
+    #[error("{0}")]
+    DataFlow(String),
+    /// A model reads a field that nothing in the scene provides.
+    #[error("{reader} reads the field `{field}`, which no model of this scene provides")]
+    MissingField {
+        /// The field.
+        field: String,
+        /// The model or term that reads it.
+        reader: String,
+    },
     /// The model does not support this configuration.
     #[error("the {model} model: {reason}")]
     Unsupported {
@@ -200,6 +212,9 @@ pub trait Model: Serialize + DeserializeOwned + Clone + Debug + Send + Sync + 's
     const SLOT: Slot;
     /// Whether the model takes parameters (`Name(k: 1.0)`) or none (`Name`).
     const HAS_PARAMS: bool = true;
+    /// The names of the [fields](crate::field) it declares, so that an error about a
+    /// missing field can name the models that would provide it.
+    const FIELDS: &'static [&'static str] = &[];
     /// Checks parameter ranges; called before anything is built.
     fn validate(&self) -> Result<(), ParamError> {
         Ok(())
@@ -240,6 +255,8 @@ pub struct Registration {
     pub slot: Slot,
     /// Whether it takes parameters.
     pub has_params: bool,
+    /// The fields it declares.
+    pub fields: &'static [&'static str],
     deserialize: DeserializeFn,
     validate: fn(&dyn ModelParams) -> Result<(), ParamError>,
     build2: BuildFn<DVec2>,
@@ -279,6 +296,7 @@ impl Registration {
             name: M::NAME,
             slot: M::SLOT,
             has_params: M::HAS_PARAMS,
+            fields: M::FIELDS,
             deserialize: deserialize_erased::<M>,
             validate: |p| downcast::<M>(p).validate(),
             build2: build_erased::<M, DVec2>,
@@ -407,6 +425,15 @@ impl Registry {
             .iter()
             .find(|((s, n), _)| *s == slot && *n == name)
             .map(|(_, r)| *r)
+    }
+
+    /// The models that declare field `field`, as `Name (slot)`.
+    pub fn providers(&self, field: &str) -> Vec<String> {
+        self.entries
+            .values()
+            .filter(|r| r.fields.contains(&field))
+            .map(|r| format!("{} ({})", r.name, r.slot.label()))
+            .collect()
     }
 
     /// The names registered in `slot`, sorted.

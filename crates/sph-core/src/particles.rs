@@ -22,6 +22,7 @@
 //! once. Both are O(N), against the O(N K) pair work.
 
 use crate::components::*;
+use crate::field::{Column, FieldColumns, FieldType};
 use crate::material::MaterialId;
 use crate::neighbours::NeighbourGrid;
 use crate::simulation::SimClock;
@@ -58,6 +59,9 @@ pub struct Particles<V: Vector> {
     pub density_rate: bool,
     /// Whether `material` is in use.
     pub several_materials: bool,
+    /// The columns of the fields the models declared ([`field`](crate::field)); none
+    /// unless a model declares one.
+    pub fields: FieldColumns<V>,
     ranks: Vec<u32>,
     counts: Vec<u32>,
     /// One bit per slot: taken by a particle in this gather (checks that slots are a
@@ -92,6 +96,18 @@ impl<V: Vector> Particles<V> {
         }
     }
 
+    /// The column of a declared field (see [`field`](crate::field)).
+    #[inline(always)]
+    pub fn field<T: FieldType<V>>(&self, c: Column<T>) -> &[T] {
+        &T::columns(&self.fields)[c.index()]
+    }
+
+    /// The column of a declared field, mutably.
+    #[inline(always)]
+    pub fn field_mut<T: FieldType<V>>(&mut self, c: Column<T>) -> &mut [T] {
+        &mut T::columns_mut(&mut self.fields)[c.index()]
+    }
+
     /// Bytes held by the arrays per particle (capacity, not just length).
     pub fn bytes_per_particle(&self) -> f64 {
         self.columns().iter().map(|(_, b)| b).sum()
@@ -114,6 +130,7 @@ impl<V: Vector> Particles<V> {
             ("drho", bytes(&self.drho)),
             ("material", bytes(&self.material)),
             ("id", bytes(&self.id)),
+            ("fields", self.fields.bytes()),
             (
                 "re-sort scratch",
                 bytes(&self.ranks) + bytes(&self.counts) + bytes(&self.taken),
@@ -137,6 +154,7 @@ impl<V: Vector> Particles<V> {
         self.material
             .resize(if self.several_materials { n } else { 0 }, 0);
         self.id.resize(n, 0);
+        self.fields.resize(n);
         self.ranks.resize(n, 0);
     }
 
@@ -173,6 +191,7 @@ impl<V: Vector> Particles<V> {
         if !self.material.is_empty() {
             self.material.swap(i, j);
         }
+        self.fields.swap(i, j);
     }
 }
 
@@ -204,6 +223,8 @@ pub struct ComponentSync {
     pub writer: Option<String>,
     /// Whether the components may differ from the arrays.
     pub(crate) stale: bool,
+    /// Whether the last gather copied the components (the field gathers then copy theirs).
+    pub(crate) copied: bool,
 }
 
 impl Default for ComponentSync {
@@ -211,6 +232,7 @@ impl Default for ComponentSync {
         ComponentSync {
             writer: None,
             stale: true,
+            copied: false,
         }
     }
 }
@@ -248,6 +270,7 @@ pub fn gather<V: Vector>(
     mut q: GatherQuery<V>,
 ) {
     // With a writer the scatter marks the arrays stale at every step.
+    sync.copied = sync.stale;
     if !sync.stale {
         return;
     }

@@ -128,6 +128,11 @@ impl<V: Vector> Simulation<V> {
         ]
         .into_iter()
         .flatten()
+        .chain(
+            w.get_resource::<crate::field::Fields>()
+                .into_iter()
+                .flat_map(|f| f.component_ids()),
+        )
         .collect();
         for phase in Phase::ALL {
             let schedule = self.schedules.get_mut(phase);
@@ -139,7 +144,10 @@ impl<V: Vector> Simulation<V> {
             };
             for (_, system) in systems {
                 let name = short_type_name(&system.system().name().to_string());
-                if name.starts_with("gather<") || name.starts_with("scatter<") {
+                if name.starts_with("gather<")
+                    || name.starts_with("scatter<")
+                    || crate::field::is_field_sync(&name)
+                {
                     continue;
                 }
                 let access = system.access();
@@ -231,6 +239,13 @@ impl<V: Vector> Simulation<V> {
         self.world
             .run_system_once(gather::<V>)
             .expect("the gather system is valid");
+        let field_gathers = self
+            .world
+            .get_resource::<crate::field::FieldGathers>()
+            .cloned();
+        for gather_field in field_gathers.iter().flat_map(|g| g.0.iter()) {
+            gather_field(&mut self.world);
+        }
         self.run(Phase::Evaluate);
         self.run(Phase::End);
         self.status()

@@ -1,6 +1,7 @@
 //! CSV frames, for post-processing with pandas or a spreadsheet: `frames_csv/frame_NNNNNN.csv`,
 //! one row per particle in id order, with the columns
-//! `id,kind,material,x,y(,z),u,v(,w),rho,p` (`kind` 0 fluid, 1 wall). Numbers are written in
+//! `id,kind,material,x,y(,z),u,v(,w),rho,p` (`kind` 0 fluid, 1 wall), then one column per
+//! model-owned scalar field declared for output and one per axis of each vector field. Numbers are written in
 //! Rust's shortest round-trip form, so reading them back gives the same `f64`. Each file is
 //! written atomically.
 
@@ -11,6 +12,7 @@ use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_core::builder::SimBuilder;
 use sph_core::checkpoint::PersistResource;
+use sph_core::field::{FieldKind, FieldSpec, Fields};
 use sph_core::model::{BuildError, Model, ParamError, Slot};
 use sph_core::particles::Particles;
 use sph_core::probes::Cadence;
@@ -78,8 +80,20 @@ impl CsvFrames {
     }
 }
 
-/// The CSV text of the current state into `text` (rows in id order, `order` reused).
-pub fn frame_csv<V: Vector>(parts: &Particles<V>, order: &mut Vec<usize>, text: &mut String) {
+/// The CSV text of the current state into `text` (rows in id order, `order` reused), with a
+/// column for each model-owned scalar field declared for output and one per axis
+/// (`NAME_x`, `NAME_y`, ...) for each vector field.
+pub fn frame_csv<V: Vector>(
+    parts: &Particles<V>,
+    fields: Option<&Fields>,
+    order: &mut Vec<usize>,
+    text: &mut String,
+) {
+    let outputs: Vec<&FieldSpec> = fields
+        .map_or(&[][..], |f| f.specs())
+        .iter()
+        .filter(|s| s.output)
+        .collect();
     let axes = ["x", "y", "z"];
     let vel = ["u", "v", "w"];
     text.clear();
@@ -92,7 +106,20 @@ pub fn frame_csv<V: Vector>(parts: &Particles<V>, order: &mut Vec<usize>, text: 
         text.push(',');
         text.push_str(a);
     }
-    text.push_str(",rho,p\n");
+    text.push_str(",rho,p");
+    for f in &outputs {
+        match f.kind {
+            FieldKind::Scalar => {
+                let _ = write!(text, ",{}", f.name);
+            }
+            FieldKind::Vector => {
+                for a in &axes[..V::DIM] {
+                    let _ = write!(text, ",{}_{a}", f.name);
+                }
+            }
+        }
+    }
+    text.push('\n');
     order.clear();
     order.extend(0..parts.len());
     order.sort_unstable_by_key(|&i| parts.id[i]);
@@ -105,13 +132,28 @@ pub fn frame_csv<V: Vector>(parts: &Particles<V>, order: &mut Vec<usize>, text: 
         for a in 0..V::DIM {
             let _ = write!(text, ",{}", parts.vel[i].get(a));
         }
-        let _ = writeln!(text, ",{},{}", parts.rho[i], parts.p[i]);
+        let _ = write!(text, ",{},{}", parts.rho[i], parts.p[i]);
+        for f in &outputs {
+            match f.kind {
+                FieldKind::Scalar => {
+                    let _ = write!(text, ",{}", parts.fields.scalars[f.column][i]);
+                }
+                FieldKind::Vector => {
+                    let v = parts.fields.vectors[f.column][i];
+                    for a in 0..V::DIM {
+                        let _ = write!(text, ",{}", v.get(a));
+                    }
+                }
+            }
+        }
+        text.push('\n');
     }
 }
 
 /// Writes a frame when one is due.
 pub fn write_csv_frame<V: Vector>(
     parts: Res<Particles<V>>,
+    fields: Option<Res<Fields>>,
     clock: Res<SimClock>,
     mut frames: ResMut<CsvFrames>,
     mut status: ResMut<OutputStatus>,
@@ -120,7 +162,7 @@ pub fn write_csv_frame<V: Vector>(
         return;
     }
     let f = &mut *frames;
-    frame_csv(&parts, &mut f.order, &mut f.text);
+    frame_csv(&parts, fields.as_deref(), &mut f.order, &mut f.text);
     let path = f.dir.join(format!("frames_csv/frame_{:06}.csv", f.written));
     match write_atomic(&path, f.text.as_bytes()) {
         Ok(()) => f.written += 1,

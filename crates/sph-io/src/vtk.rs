@@ -1,7 +1,8 @@
 //! ParaView output: one VTK XML unstructured-grid file per frame (`frames/frame_NNNNNN.vtu`,
 //! one vertex cell per particle) and a `frames.pvd` collection that ParaView opens as a time
 //! series. Point data: `velocity`, `density`, `pressure`, `kind` (0 fluid, 1 wall), `material`
-//! (index into the scene's materials; walls are 0) and `id`.
+//! (index into the scene's materials; walls are 0) and `id`, and each model-owned field
+//! declared for output under its own name.
 
 use crate::atomic::write_atomic;
 use crate::picture::FrameData;
@@ -10,6 +11,7 @@ use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_core::builder::{OutputInterval, RunDirectory, SimBuilder};
 use sph_core::checkpoint::PersistResource;
+use sph_core::field::{FieldKind, Fields};
 use sph_core::model::{BuildError, Model, ParamError, Slot};
 use sph_core::particles::Particles;
 use sph_core::probes::Cadence;
@@ -122,8 +124,10 @@ pub fn frame_output<V: Vector>(
     Ok((dir, every))
 }
 
-/// The `.vtu` document of the current particle state.
-pub fn frame_document<V: Vector>(parts: &Particles<V>, time: f64) -> Vtk {
+/// The `.vtu` document of the current particle state, with every model-owned field declared
+/// for output (a scalar field as one number per point, a vector field as a 3-component
+/// vector, named after the field).
+pub fn frame_document<V: Vector>(parts: &Particles<V>, fields: Option<&Fields>, time: f64) -> Vtk {
     let n = parts.len();
     let points: Vec<f64> = parts.pos.iter().flat_map(|x| x.to_array3()).collect();
     let velocity: Vec<f64> = parts.vel.iter().flat_map(|v| v.to_array3()).collect();
@@ -148,7 +152,10 @@ pub fn frame_document<V: Vector>(parts: &Particles<V>, time: f64) -> Vtk {
                 Attribute::scalars("kind", 1).with_data(kind),
                 Attribute::scalars("material", 1).with_data(material),
                 Attribute::scalars("id", 1).with_data(parts.id.clone()),
-            ],
+            ]
+            .into_iter()
+            .chain(field_attributes(parts, fields))
+            .collect(),
             cell: vec![],
         },
     };
@@ -159,6 +166,26 @@ pub fn frame_document<V: Vector>(parts: &Particles<V>, time: f64) -> Vtk {
         data: DataSet::inline(piece),
         file_path: None,
     }
+}
+
+/// The point data of the fields declared for output.
+fn field_attributes<V: Vector>(parts: &Particles<V>, fields: Option<&Fields>) -> Vec<Attribute> {
+    let specs = fields.map_or(&[][..], |f| f.specs());
+    specs
+        .iter()
+        .filter(|s| s.output)
+        .map(|s| match s.kind {
+            FieldKind::Scalar => {
+                Attribute::scalars(s.name, 1).with_data(parts.fields.scalars[s.column].clone())
+            }
+            FieldKind::Vector => Attribute::vectors(s.name).with_data(
+                parts.fields.vectors[s.column]
+                    .iter()
+                    .flat_map(|v| v.to_array3())
+                    .collect::<Vec<f64>>(),
+            ),
+        })
+        .collect()
 }
 
 fn pvd(frames: &[(f64, String)]) -> String {
@@ -178,11 +205,12 @@ fn write_frame<V: Vector>(
     dir: &Path,
     index: usize,
     parts: &Particles<V>,
+    fields: Option<&Fields>,
     time: f64,
 ) -> Result<String, String> {
     let name = format!("frames/frame_{index:06}.vtu");
     let mut bytes = Vec::new();
-    frame_document(parts, time)
+    frame_document(parts, fields, time)
         .write_xml(&mut bytes)
         .map_err(|e| e.to_string())?;
     write_atomic(&dir.join(&name), &bytes).map_err(|e| e.to_string())?;
@@ -192,6 +220,7 @@ fn write_frame<V: Vector>(
 /// Writes a frame when one is due and rewrites the collection.
 pub fn write_vtk_frame<V: Vector>(
     parts: Res<Particles<V>>,
+    fields: Option<Res<Fields>>,
     clock: Res<SimClock>,
     mut series: ResMut<VtkSeries>,
     mut status: ResMut<OutputStatus>,
@@ -200,7 +229,7 @@ pub fn write_vtk_frame<V: Vector>(
         return;
     }
     let index = series.frames.len();
-    match write_frame(&series.dir, index, &parts, clock.time) {
+    match write_frame(&series.dir, index, &parts, fields.as_deref(), clock.time) {
         Ok(name) => {
             series.frames.push((clock.time, name));
             let path = series.dir.join("frames.pvd");

@@ -41,6 +41,9 @@ macro_rules! with_sim {
 pub struct BuildOptions {
     /// Folder the outputs write into; outputs that write files need it.
     pub run_dir: Option<PathBuf>,
+    /// The models the scene was read with: when a model reads a field that nothing in the
+    /// scene provides, the error names the registered models that declare it.
+    pub registry: Option<Registry>,
 }
 
 /// Quantities derived from a scene.
@@ -221,6 +224,9 @@ pub fn build_dim<V: Vector>(
             pressure: None,
             motion: None,
         }));
+        for (name, value) in block.fields() {
+            b.set_block_field(name, &value.components());
+        }
         for model in block.initial() {
             model.0.build(&mut b)?;
         }
@@ -255,7 +261,65 @@ pub fn build_dim<V: Vector>(
     for entry in entries {
         entry.build(&mut b)?;
     }
-    Ok(b.finish())
+    check_block_fields(scene, &b)?;
+    b.try_finish().map_err(|e| match e {
+        BuildError::MissingField { field, reader } => {
+            let providers = opts
+                .registry
+                .as_ref()
+                .map(|r| r.providers(&field))
+                .unwrap_or_default();
+            let hint = if providers.is_empty() {
+                "no registered model declares it".to_string()
+            } else {
+                format!("models that declare it: {}", providers.join(", "))
+            };
+            SceneError::Build(BuildError::DataFlow(format!(
+                "{reader} reads the field `{field}`, which no model of this scene provides ({hint})"
+            )))
+        }
+        other => SceneError::Build(other),
+    })
+}
+
+/// Every field a block sets must be declared by a model of the scene, with as many
+/// components as the field has.
+fn check_block_fields<V: Vector>(scene: &Scene, b: &SimBuilder<V>) -> Result<(), SceneError> {
+    let fields = b.fields();
+    let declared: Vec<&str> = fields.specs().iter().map(|s| s.name).collect();
+    for (i, block) in scene.blocks.iter().enumerate() {
+        for (name, value) in block.fields() {
+            let at = format!("blocks[{i}].fields.{name}");
+            let Some(spec) = fields.get(name) else {
+                return Err(SceneError::invalid(
+                    at,
+                    name,
+                    if declared.is_empty() {
+                        "a field declared by a model of the scene; this scene's models declare none"
+                            .to_string()
+                    } else {
+                        format!(
+                            "a field declared by a model of the scene: {}",
+                            declared.join(", ")
+                        )
+                    },
+                ));
+            };
+            let n = value.components().len();
+            if n != spec.initial.len() {
+                return Err(SceneError::invalid(
+                    at,
+                    format!("{:?}", value.components()),
+                    format!(
+                        "{} number(s): `{name}` is a {} field",
+                        spec.initial.len(),
+                        spec.kind.label()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Index of the block's material in `scene.materials` (the scene must be valid).

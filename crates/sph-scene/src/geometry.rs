@@ -1,7 +1,7 @@
 //! Fluid blocks: their bounds and the particle positions that fill them.
 
 use crate::error::SceneError;
-use crate::schema::Block;
+use crate::schema::{Block, FieldInit};
 use crate::slots::InitialConditionModel;
 use std::path::{Path, PathBuf};
 
@@ -29,6 +29,16 @@ impl Block {
             | Block::Sphere { initial, .. }
             | Block::Cylinder { initial, .. }
             | Block::Particles { initial, .. } => initial,
+        }
+    }
+
+    /// The initial values the block gives model-owned fields, by field name.
+    pub fn fields(&self) -> &std::collections::BTreeMap<String, FieldInit> {
+        match self {
+            Block::Box { fields, .. }
+            | Block::Sphere { fields, .. }
+            | Block::Cylinder { fields, .. }
+            | Block::Particles { fields, .. } => fields,
         }
     }
 

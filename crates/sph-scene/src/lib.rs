@@ -53,6 +53,7 @@
 //!     },
 //!     blocks: vec![Block::Box {
 //!         min: vec![0.0, 0.0], max: vec![1.0, 0.5], material: None, initial: vec![],
+//!         fields: Default::default(),
 //!     }],
 //!     walls: vec![],
 //!     density: ContinuityDensity::default().into(),

@@ -4,6 +4,7 @@
 use crate::slots::*;
 use serde::{Deserialize, Serialize};
 use sph_core::prelude::*;
+use std::collections::BTreeMap;
 
 /// A complete scene.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -238,6 +239,10 @@ pub enum Block {
         /// Initial-condition models applied in order; none (the fluid at rest) by default.
         #[serde(default)]
         initial: Vec<InitialConditionModel>,
+        /// Initial values of model-owned fields on this block (`{"temperature": 350.0}`);
+        /// each field declared by a model of the scene, unset ones at its declared value.
+        #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+        fields: BTreeMap<String, FieldInit>,
     },
     /// A circle (2D) or sphere (3D): the lattice points of its bounding box inside it.
     Sphere {
@@ -251,6 +256,9 @@ pub enum Block {
         /// Initial-condition models applied in order.
         #[serde(default)]
         initial: Vec<InitialConditionModel>,
+        /// Initial values of model-owned fields on this block.
+        #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+        fields: BTreeMap<String, FieldInit>,
     },
     /// An upright cylinder (3D only; its axis is the last axis).
     Cylinder {
@@ -266,6 +274,9 @@ pub enum Block {
         /// Initial-condition models applied in order.
         #[serde(default)]
         initial: Vec<InitialConditionModel>,
+        /// Initial values of model-owned fields on this block.
+        #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+        fields: BTreeMap<String, FieldInit>,
     },
     /// Particles at the positions in a file: a PLY file (`.ply`, the `x`, `y`, `z` of its
     /// vertices) or CSV, one particle per line, `x,y` or `x,y,z` (a first line that is not
@@ -279,7 +290,31 @@ pub enum Block {
         /// Initial-condition models applied in order.
         #[serde(default)]
         initial: Vec<InitialConditionModel>,
+        /// Initial values of model-owned fields on this block.
+        #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+        fields: BTreeMap<String, FieldInit>,
     },
+}
+
+/// The initial value of a model-owned field: a number for a scalar field, one number per
+/// dimension for a vector field.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum FieldInit {
+    /// A scalar field's value.
+    Scalar(f64),
+    /// A vector field's components.
+    Vector(Vec<f64>),
+}
+
+impl FieldInit {
+    /// The value's components (one for a scalar).
+    pub fn components(&self) -> Vec<f64> {
+        match self {
+            FieldInit::Scalar(x) => vec![*x],
+            FieldInit::Vector(v) => v.clone(),
+        }
+    }
 }
 
 /// A solid the walls are built from (besides the tank).

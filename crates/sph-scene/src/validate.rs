@@ -172,6 +172,16 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             }
             model_check(prefix, &model.0)?;
         }
+        for (name, value) in block.fields() {
+            let values = value.components();
+            if values.is_empty() || values.iter().any(|x| !x.is_finite()) {
+                return Err(SceneError::invalid(
+                    at(&format!("fields.{name}")),
+                    format!("{values:?}"),
+                    "a finite number (scalar field) or one finite number per dimension (vector field)",
+                ));
+            }
+        }
         match block {
             Block::Box { min, max, .. } => ordered_box(&format!("blocks[{i}]"), min, max, dim)?,
             Block::Sphere { center, radius, .. } => {
