@@ -86,6 +86,13 @@ pub fn report(sim: &mut AnySimulation, nf: usize, nw: usize, before: Option<usiz
             }
             out.push_str(&format!("    {name}\n"));
         }
+        let flow = s.data_flow();
+        if !flow.is_empty() {
+            out.push_str("\ndata flow (model-owned fields, field passes in order, declared reads and writes):\n");
+            for line in flow {
+                out.push_str(&format!("  {line}\n"));
+            }
+        }
         out.push_str("\ncomponents (bytes; carried by):\n");
         for c in s.components() {
             let who = match (c.fluid, c.wall) {

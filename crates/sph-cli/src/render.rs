@@ -16,7 +16,8 @@ use std::process::Command;
 pub struct RenderArgs {
     /// The output folder of a run (it holds frames.pvd).
     pub dir: PathBuf,
-    /// Field the fluid is coloured by: pressure, density, speed, kind, material or id.
+    /// Field the fluid is coloured by: pressure, density, speed, kind, material, id, or a
+    /// model-owned scalar field written to the frames (`temperature`).
     #[arg(long, default_value = "pressure")]
     field: String,
     /// Values at the two ends of the colour bar, LO,HI (default: the fluid's range over all frames).
@@ -48,13 +49,6 @@ pub fn render(args: &RenderArgs) -> u8 {
 }
 
 fn render_all(args: &RenderArgs) -> Result<(), String> {
-    if !FIELDS.contains(&args.field.as_str()) {
-        return Err(format!(
-            "--field {}: expected one of {}",
-            args.field,
-            FIELDS.join(", ")
-        ));
-    }
     if !(300..=4000).contains(&args.width) {
         return Err(format!(
             "--width {}: expected 300 <= width <= 4000",
@@ -82,6 +76,18 @@ fn render_all(args: &RenderArgs) -> Result<(), String> {
         ));
     }
     let frames = read_collection(&pvd)?;
+    // A name other than the built-in ones is a model-owned field the frames must hold.
+    if !FIELDS.contains(&args.field.as_str())
+        && let Some((t, file)) = frames.first()
+        && read_frame(&dir.join(file), *t, &args.field).is_err()
+    {
+        return Err(format!(
+            "--field {}: expected one of {}, or a model-owned scalar field that the frames hold (the first frame, {}, has none of that name)",
+            args.field,
+            FIELDS.join(", "),
+            file
+        ));
+    }
     let out = dir.join("render");
     // The colour range over every frame, so that the pictures of a video agree.
     let mut progress = Progress::counting(2 * frames.len(), args.quiet);

@@ -606,6 +606,9 @@ impl<V: Vector> SimBuilder<V> {
         if let Some(e) = self.errors.first() {
             return Err(BuildError::DataFlow(e.clone()));
         }
+        if let Some(flow) = self.world.get_resource::<crate::field::DataFlow>() {
+            flow.check(&self.fields())?;
+        }
         self.add_field_passes()?;
         self.add_pair_passes();
         let volume = self.config.dx.powi(V::DIM as i32);

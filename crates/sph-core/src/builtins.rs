@@ -30,6 +30,7 @@ pub fn register(r: &mut Registry) {
         .register::<PointPressureProbe>()
         .register::<MaxSpeedProbe>()
         .register::<VelocityLineProbe>()
+        .register::<crate::probes::FieldProbe>()
         .register::<crate::height_gauge::HeightGaugeProbe>()
         .register::<UniformVelocity>()
         .register::<TaylorGreen>()

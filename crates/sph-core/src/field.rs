@@ -53,7 +53,9 @@
 
 use crate::builder::SimBuilder;
 use crate::components::Slot;
+use crate::model::BuildError;
 use crate::particles::{ComponentSync, Particles};
+use crate::schedule::SphSet;
 use crate::vector::Vector;
 use bevy_ecs::component::{Component, ComponentId};
 use bevy_ecs::prelude::*;
@@ -398,8 +400,60 @@ pub fn scatter_field<F: Field, V: Vector>(
     }
 }
 
+/// What one model's systems read and write, as the model declared it
+/// ([`SimBuilder::declare_access`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Access {
+    /// The model (or probe, or output).
+    pub model: String,
+    /// The set its systems run in.
+    pub set: SphSet,
+    /// The fields they read.
+    pub reads: Vec<String>,
+    /// The fields they write.
+    pub writes: Vec<String>,
+}
+
+/// Every declared access, in the order of declaration.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct DataFlow(pub Vec<Access>);
+
+impl DataFlow {
+    /// Checks that every field read is provided and that no two models write one field in
+    /// one set.
+    pub(crate) fn check(&self, fields: &Fields) -> Result<(), BuildError> {
+        for a in &self.0 {
+            if let Some(r) = a
+                .reads
+                .iter()
+                .chain(&a.writes)
+                .find(|r| !fields.provides(r))
+            {
+                return Err(BuildError::MissingField {
+                    field: r.clone(),
+                    reader: a.model.clone(),
+                });
+            }
+        }
+        for (i, a) in self.0.iter().enumerate() {
+            for b in &self.0[i + 1..] {
+                if a.set != b.set || a.model == b.model {
+                    continue;
+                }
+                if let Some(w) = a.writes.iter().find(|w| b.writes.contains(w)) {
+                    return Err(BuildError::DataFlow(format!(
+                        "{} and {} both write the field `{w}` in the {:?} set, and nothing says how the two combine; let one model write it (or compute it in field terms that add, Combine::Sum)",
+                        a.model, b.model, a.set
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Runs the field gathers outside the schedule (the initial evaluation gathers before any
-/// step runs the [`Gather`](crate::schedule::SphSet::Gather) set).
+/// step runs the [`Gather`](SphSet::Gather) set).
 #[derive(Resource, Default, Clone)]
 pub(crate) struct FieldGathers(pub Vec<fn(&mut World)>);
 
@@ -416,6 +470,29 @@ pub(crate) fn is_field_sync(name: &str) -> bool {
 }
 
 impl<V: Vector> SimBuilder<V> {
+    /// Declares what the systems `model` adds to `set` read and write, by field name
+    /// (built-in or declared): checked by [`Self::try_finish`] (every field read must be
+    /// provided; no two models may write one field in one set) and shown by `sph inspect`.
+    pub fn declare_access(
+        &mut self,
+        model: &str,
+        set: SphSet,
+        reads: &[&str],
+        writes: &[&str],
+    ) -> &mut Self {
+        let owned = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
+        self.world_mut()
+            .get_resource_or_insert_with(DataFlow::default)
+            .0
+            .push(Access {
+                model: model.to_string(),
+                set,
+                reads: owned(reads),
+                writes: owned(writes),
+            });
+        self
+    }
+
     /// The fields declared so far.
     pub fn fields(&self) -> Fields {
         self.world()
@@ -484,8 +561,8 @@ impl<V: Vector> SimBuilder<V> {
         self.persist_component::<FieldValue<F, V>>();
         self.record_component::<FieldValue<F, V>>(true, true);
         self.add_field_inserter::<F>(decl.initial);
-        self.add_systems(crate::schedule::SphSet::Gather, gather_field::<F, V>);
-        self.add_systems(crate::schedule::SphSet::Scatter, scatter_field::<F, V>);
+        self.add_systems(SphSet::Gather, gather_field::<F, V>);
+        self.add_systems(SphSet::Scatter, scatter_field::<F, V>);
         Column::new(column)
     }
 }

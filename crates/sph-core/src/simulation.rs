@@ -360,6 +360,60 @@ impl<V: Vector> Simulation<V> {
         out
     }
 
+    /// The data flow of the models, for `sph inspect`: the declared fields, the field passes
+    /// in order with what each term reads and writes, and every declared access of a
+    /// model's systems. Empty when no model declares any.
+    pub fn data_flow(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some(fields) = self.world.get_resource::<crate::field::Fields>() {
+            for f in fields.specs() {
+                out.push(format!(
+                    "field {} ({}{}; declared by {})",
+                    f.name,
+                    f.kind.label(),
+                    if f.output { ", in frames" } else { "" },
+                    f.declared_by.join(", ")
+                ));
+            }
+        }
+        if let Some(terms) = self
+            .world
+            .get_resource::<crate::field_pass::FieldTerms<V>>()
+        {
+            for (i, pass) in terms.listing().iter().enumerate() {
+                out.push(format!(
+                    "field pass {} (Forces, before the pair pass):",
+                    i + 1
+                ));
+                for (name, reads, writes) in pass {
+                    out.push(format!(
+                        "  {name}: reads {}; writes {writes}",
+                        reads.join(", ")
+                    ));
+                }
+            }
+        }
+        if let Some(flow) = self.world.get_resource::<crate::field::DataFlow>() {
+            for a in &flow.0 {
+                let list = |v: &[String]| {
+                    if v.is_empty() {
+                        "nothing".to_string()
+                    } else {
+                        v.join(", ")
+                    }
+                };
+                out.push(format!(
+                    "{} ({:?}): reads {}; writes {}",
+                    a.model,
+                    a.set,
+                    list(&a.reads),
+                    list(&a.writes)
+                ));
+            }
+        }
+        out
+    }
+
     /// Bytes per particle: the components each kind carries, weighted by the particle
     /// counts, plus the contiguous arrays (see [`Self::component_bytes_per_particle`]).
     pub fn bytes_per_particle(&self) -> f64 {
