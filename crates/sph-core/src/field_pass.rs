@@ -8,8 +8,8 @@
 //! runs the neighbour loop, applies the formula to the pairs the term asks for
 //! ([`Pairs`]: fluid-fluid, fluid with everything, or every particle), sums it over the
 //! neighbours of each particle in the grid's order (so the result is the same for any
-//! number of threads) and writes the sum, through [`FieldTerm::finish`], into the field's
-//! column.
+//! number of threads) and writes what [`FieldTerm::finish`] makes of the sum (the sum
+//! itself, or a ratio of sums) into the field's column.
 //!
 //! **Order.** A term that reads a field another term writes runs in a later pass; terms
 //! with nothing between them share a pass, and each pass makes one neighbour loop for all
@@ -39,12 +39,14 @@
 //! struct ShepardSum { w: Kernel<WendlandC2> }
 //! impl FieldTerm<DVec2> for ShepardSum {
 //!     type Out = f64;
+//!     type Sum = f64;
 //!     fn writes(&self) -> &'static str { "shepard" }
 //!     fn reads(&self) -> Vec<&'static str> { vec!["mass", "density"] }
 //!     fn pairs(&self) -> Pairs { Pairs::All }
 //!     fn pair(&self, p: &Particles<DVec2>, _a: usize, n: &Neighbour<DVec2>) -> f64 {
 //!         p.mass[n.b] / p.rho[n.b] * self.w.w(n.r2.sqrt())
 //!     }
+//!     fn finish(&self, _: &Particles<DVec2>, _a: usize, sum: f64) -> f64 { sum }
 //! }
 //! # use sph_core::kernel::WendlandC2;
 //! # let config = SimConfig {
@@ -75,6 +77,7 @@ use crate::schedule::SphSet;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
+use std::ops::AddAssign;
 use std::sync::Mutex;
 
 /// The pairs a [`FieldTerm`] is applied to.
@@ -103,6 +106,10 @@ pub enum Combine {
 pub trait FieldTerm<V: Vector>: Send + Sync + 'static {
     /// The type of the field it writes (`f64` or `V`).
     type Out: FieldType<V>;
+    /// What [`Self::pair`] gives and the loop adds up: usually `Self::Out`; a struct of
+    /// several sums when the value needs more than one (a Shepard-normalised interpolation
+    /// divides two sums).
+    type Sum: Copy + Default + AddAssign + Send + Sync + 'static;
 
     /// The name `sph inspect` shows (default: the type's short name).
     fn name(&self) -> String {
@@ -132,13 +139,11 @@ pub trait FieldTerm<V: Vector>: Send + Sync + 'static {
     fn prepare(&mut self, _parts: &Particles<V>) {}
 
     /// What neighbour `n.b` gives particle `a`.
-    fn pair(&self, parts: &Particles<V>, a: usize, n: &Neighbour<V>) -> Self::Out;
+    fn pair(&self, parts: &Particles<V>, a: usize, n: &Neighbour<V>) -> Self::Sum;
 
-    /// The field's value at `a` from the sum of [`Self::pair`] over its neighbours
-    /// (default: the sum).
-    fn finish(&self, _parts: &Particles<V>, _a: usize, sum: Self::Out) -> Self::Out {
-        sum
-    }
+    /// The field's value at `a` from the sum of [`Self::pair`] over its neighbours (for a
+    /// plain sum, the sum itself).
+    fn finish(&self, parts: &Particles<V>, a: usize, sum: Self::Sum) -> Self::Out;
 }
 
 /// A term's value at one particle, whatever the term's type.
@@ -182,7 +187,7 @@ impl<V: Vector, T: FieldTerm<V>> Erased<V> for Typed<T> {
         if pairs != Pairs::All && !parts.is_fluid(a) {
             return None;
         }
-        let mut sum = T::Out::default();
+        let mut sum = T::Sum::default();
         for n in nbrs {
             if pairs != Pairs::FluidFluid || parts.is_fluid(n.b) {
                 sum += self.0.pair(parts, a, n);

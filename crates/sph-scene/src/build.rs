@@ -259,10 +259,16 @@ pub fn build_dim<V: Vector>(
     entries.extend(scene.probes.iter().map(|p| &p.0));
     entries.extend(scene.outputs.iter().map(|o| &o.0));
     for entry in entries {
-        entry.build(&mut b)?;
+        entry.build(&mut b).map_err(|e| naming_providers(e, opts))?;
     }
     check_block_fields(scene, &b)?;
-    b.try_finish().map_err(|e| match e {
+    b.try_finish().map_err(|e| naming_providers(e, opts))
+}
+
+/// The error of a build, where a field is missing with the registered models that declare
+/// it.
+fn naming_providers(e: BuildError, opts: &BuildOptions) -> SceneError {
+    match e {
         BuildError::MissingField { field, reader } => {
             let providers = opts
                 .registry
@@ -279,7 +285,7 @@ pub fn build_dim<V: Vector>(
             )))
         }
         other => SceneError::Build(other),
-    })
+    }
 }
 
 /// Every field a block sets must be declared by a model of the scene, with as many

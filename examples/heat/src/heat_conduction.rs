@@ -97,6 +97,7 @@ pub struct ConductionRate {
 
 impl<V: Vector> FieldTerm<V> for ConductionRate {
     type Out = f64;
+    type Sum = f64;
     fn writes(&self) -> &'static str {
         "temperature_rate"
     }
@@ -115,6 +116,9 @@ impl<V: Vector> FieldTerm<V> for ConductionRate {
             * n.f
             * n.r2
             * n.inv_r2
+    }
+    fn finish(&self, _: &Particles<V>, _a: usize, rate: f64) -> f64 {
+        rate
     }
 }
 
