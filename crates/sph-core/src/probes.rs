@@ -653,10 +653,10 @@ impl Model for FieldProbe {
         let axes = ["x", "y", "z"];
         let mut columns = vec!["t".to_string()];
         for i in 0..points.len() {
-            for c in 0..components {
+            for axis in &axes[..components] {
                 let mut name = self.field.clone();
                 if components > 1 {
-                    name = format!("{name}_{}", axes[c]);
+                    name = format!("{name}_{axis}");
                 }
                 if self.at.is_none() {
                     name = format!("{name}_{i}");

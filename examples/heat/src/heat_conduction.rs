@@ -82,7 +82,7 @@ impl Model for HeatConduction {
             &["temperature_rate"],
             &["temperature"],
         );
-        b.add_systems(SphSet::TimeStep, conduction_limit::<V>);
+        b.add_systems(SphSet::TimeStep, conduction_limit);
         b.add_systems(SphSet::Integrate, advance_temperature::<V>);
         Ok(())
     }
@@ -132,7 +132,7 @@ pub struct Conduction {
 }
 
 /// The explicit conduction limit `dt <= 0.1 rho0 c h^2 / k`.
-pub fn conduction_limit<V: Vector>(
+pub fn conduction_limit(
     heat: Res<Conduction>,
     props: Res<FluidProperties>,
     mut limits: ResMut<DtLimits>,

@@ -30,11 +30,10 @@ fn a_temperature_step_spreads_as_the_erf_solution_and_the_heat_is_conserved() {
     sph_example_heat::register(&mut registry);
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/heat_slab.ron");
     let scene = sph_scene::parse_file(&path, &registry).unwrap_or_else(|e| panic!("{e}"));
-    let model = scene.forces[0]
+    let model = *scene.forces[0]
         .0
         .get::<HeatConduction>()
-        .expect("the scene's force is HeatConduction")
-        .clone();
+        .expect("the scene's force is HeatConduction");
     // The scene's frames go to a folder of this test's own; the test reads the arrays.
     let dir = std::env::temp_dir().join(format!("sph-heat-erf-{}", std::process::id()));
     let opts = sph_scene::BuildOptions {
@@ -76,9 +75,9 @@ fn a_temperature_step_spreads_as_the_erf_solution_and_the_heat_is_conserved() {
     let alpha = model.conductivity / (1000.0 * c);
     let s = 2.0 * (alpha * sim.time()).sqrt();
     let (mut worst, mut at) = (0.0f64, 0.0);
-    for a in 0..parts.n_fluid {
-        let x = parts.pos[a].x;
-        let err = (t[a] - exact(x, (0.5, 1.0), s, (400.0, 300.0))).abs() / 100.0;
+    for (x, t) in parts.pos[..parts.n_fluid].iter().zip(&t) {
+        let x = x.x;
+        let err = (t - exact(x, (0.5, 1.0), s, (400.0, 300.0))).abs() / 100.0;
         if err > worst {
             (worst, at) = (err, x);
         }
