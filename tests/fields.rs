@@ -368,7 +368,11 @@ fn a_scene_without_field_models_stores_no_field() {
             .iter()
             .all(|c| !c.name.starts_with("FieldValue"))
     );
-    assert!(sim.data_flow().is_empty());
+    assert!(
+        sim.data_flow().iter().all(|l| !l.starts_with("field")),
+        "{:?}",
+        sim.data_flow()
+    );
 }
 
 /// The error of building the scene with `sets`.
@@ -457,6 +461,65 @@ mod terms {
         fn finish(&self, _: &Particles<DVec2>, _: usize, n: f64) -> f64 {
             n
         }
+    }
+
+    /// A pair term that reads `phi`: adds `phi_a` to each fluid particle's vertical
+    /// acceleration (with no neighbour sum, to show what it read).
+    struct Lift;
+    impl sph_core::interaction::PairTerm<DVec2> for Lift {
+        fn reads(&self) -> Vec<&'static str> {
+            vec!["phi"]
+        }
+        fn add(
+            &self,
+            p: &Particles<DVec2>,
+            a: usize,
+            _: &[Neighbour<DVec2>],
+            sum: &mut sph_core::interaction::PairSum<DVec2>,
+        ) {
+            let spec_column = 0; // `phi` is the first scalar field declared by `builder`
+            sum.acc.y += p.fields.scalars[spec_column][a];
+        }
+    }
+
+    #[test]
+    fn a_force_term_reads_what_a_field_pass_computed_in_the_same_evaluation() {
+        let mut b = builder();
+        b.add_pair_term(sph_core::interaction::PairStage::Forces, Lift);
+        b.add_field_term(Count("phi", vec![], Combine::Only));
+        let mut sim = b.try_finish().unwrap();
+        sim.initialize().unwrap();
+        let parts = sim.world().resource::<Particles<DVec2>>();
+        let phi = sim.world().resource::<Fields>().get("phi").unwrap().column;
+        assert_eq!(phi, 0);
+        for a in 0..parts.n_fluid {
+            assert_eq!(parts.acc[a].y, parts.fields.scalars[phi][a], "particle {a}");
+            assert!(parts.acc[a].y >= 2.0);
+        }
+        let flow = sim.data_flow();
+        assert!(
+            flow.iter()
+                .any(|l| l == "  Lift: reads phi; adds to (not declared)"),
+            "{flow:?}"
+        );
+
+        // In the density pass, which runs before the field passes, it is refused.
+        let mut b = builder();
+        b.add_pair_term(sph_core::interaction::PairStage::Density, Lift);
+        b.add_field_term(Count("phi", vec![], Combine::Only));
+        let e = error(b);
+        assert!(
+            e.contains("the density pair term Lift reads `phi`, which a field term computes later"),
+            "{e}"
+        );
+        // And reading a field nothing provides is refused too.
+        let mut b = SimBuilder::<DVec2>::new(builder().config().clone());
+        b.add_fluid([ParticleInit::new(DVec2::ZERO, DVec2::ZERO)]);
+        b.add_pair_term(sph_core::interaction::PairStage::Forces, Lift);
+        assert_eq!(
+            error(b),
+            "Lift reads the field `phi`, which no model of this scene provides"
+        );
     }
 
     fn builder() -> SimBuilder<DVec2> {

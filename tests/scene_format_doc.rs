@@ -14,7 +14,7 @@ const SCENES: [&str; 2] = [
         gravity: [0.0, -9.81],
         tank: (min: [0.0, 0.0], max: [1.0, 1.0], open_top: false),
         blocks: [
-            Box(min: [0.0, 0.0], max: [0.5, 0.5], material: "water", initial: [Uniform([0.0, 0.0])]),
+            Box(min: [0.0, 0.0], max: [0.5, 0.5], material: "water", initial: [Uniform([0.0, 0.0])], fields: {"temperature": 300.0}),
             Sphere(center: [0.7, 0.7], radius: 0.1, initial: [TaylorGreen(u0: 1.0, length: 1.0), Jitter(amplitude: 0.1)]),
             Particles(file: "points.ply"),
         ],
@@ -59,7 +59,7 @@ const SCENES: [&str; 2] = [
         time_step: Fixed(dt: 1e-4),
         end_time: 1.0,
         boundaries: [GeneralizedWall(layers: 3, slip: FreeSlip)],
-        probes: [MaxSpeed(), VelocityLine(name: "u", from: [0.5, 0.0, 0.5], to: [0.5, 1.0, 0.5], points: 5)],
+        probes: [MaxSpeed(), VelocityLine(name: "u", from: [0.5, 0.0, 0.5], to: [0.5, 1.0, 0.5], points: 5), Field(name: "rho", field: "density", at: [0.5, 0.5, 0.5])],
     )"#,
 ];
 

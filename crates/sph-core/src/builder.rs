@@ -609,6 +609,7 @@ impl<V: Vector> SimBuilder<V> {
         if let Some(flow) = self.world.get_resource::<crate::field::DataFlow>() {
             flow.check(&self.fields())?;
         }
+        self.check_pair_term_reads()?;
         self.add_field_passes()?;
         self.add_pair_passes();
         let volume = self.config.dx.powi(V::DIM as i32);
@@ -722,6 +723,34 @@ impl<V: Vector> SimBuilder<V> {
             self.stages,
             self.components,
         ))
+    }
+
+    /// Every field a pair term reads must be provided; a density-pass term cannot read what
+    /// a field term computes (the field passes run later, in the force set).
+    fn check_pair_term_reads(&self) -> Result<(), BuildError> {
+        let fields = self.fields();
+        let computed: Vec<&'static str> = self
+            .world
+            .get_resource::<crate::field_pass::FieldTerms<V>>()
+            .map(|t| t.pending_writes())
+            .unwrap_or_default();
+        let terms = self.world.resource::<PairTerms<V>>();
+        for pass in 0..2 {
+            for (name, reads, _) in terms.access(pass) {
+                if let Some(r) = reads.iter().find(|r| !fields.provides(r)) {
+                    return Err(BuildError::MissingField {
+                        field: r.to_string(),
+                        reader: name,
+                    });
+                }
+                if let Some(r) = reads.iter().find(|r| pass == 0 && computed.contains(r)) {
+                    return Err(BuildError::DataFlow(format!(
+                        "the density pair term {name} reads `{r}`, which a field term computes later in the step (field passes run in the Forces set); add the term to the Forces stage"
+                    )));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Records an error for every block value of a field that no model declares, and for one

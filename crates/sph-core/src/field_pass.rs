@@ -230,6 +230,11 @@ impl<V: Vector> FieldTerms<V> {
             .collect()
     }
 
+    /// The fields the terms not yet sorted into passes write.
+    pub(crate) fn pending_writes(&self) -> Vec<&'static str> {
+        self.pending.iter().map(|t| t.writes()).collect()
+    }
+
     /// Whether there is no term.
     pub fn is_empty(&self) -> bool {
         self.pending.is_empty() && self.passes.is_empty()

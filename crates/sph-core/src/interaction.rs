@@ -213,6 +213,21 @@ pub trait PairTerm<V: Vector>: Send + Sync + 'static {
         crate::simulation::short_type_name(std::any::type_name::<Self>())
     }
 
+    /// The fields it reads: built-in ones ([`BUILT_IN`](crate::field::BUILT_IN)) or fields
+    /// models declare ([`field`](crate::field)); checked before the run (each must be
+    /// provided) and listed by `sph inspect`. A term of the force pass may read fields that
+    /// [field terms](crate::field_pass) compute (their passes run first); a term of the
+    /// density pass may not. Default: none declared.
+    fn reads(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+
+    /// What it adds to: `acceleration`, `density_rate` (for `sph inspect`; default: none
+    /// declared).
+    fn writes(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+
     /// Called once per evaluation before the sweep, with exclusive access to the term: the
     /// place to compute per-particle factors (into buffers the term keeps).
     fn prepare(&mut self, _parts: &Particles<V>) {}
@@ -295,6 +310,14 @@ impl<V: Vector> PairTerms<V> {
     /// The names of the terms of pass `pass` (0: density, 1: forces), in order.
     pub fn names(&self, pass: usize) -> Vec<String> {
         self.passes[pass].iter().map(|t| t.name()).collect()
+    }
+
+    /// The terms of pass `pass` (0: density, 1: forces) with what each reads and writes.
+    pub fn access(&self, pass: usize) -> Vec<(String, Vec<&'static str>, Vec<&'static str>)> {
+        self.passes[pass]
+            .iter()
+            .map(|t| (t.name(), t.reads(), t.writes()))
+            .collect()
     }
 
     /// Whether every term of pass `pass` (0: density, 1: forces) is

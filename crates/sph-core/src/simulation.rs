@@ -361,8 +361,8 @@ impl<V: Vector> Simulation<V> {
     }
 
     /// The data flow of the models, for `sph inspect`: the declared fields, the field passes
-    /// in order with what each term reads and writes, and every declared access of a
-    /// model's systems. Empty when no model declares any.
+    /// in order with what each term reads and writes, the pair passes' terms with theirs,
+    /// and every declared access of a model's systems.
     pub fn data_flow(&self) -> Vec<String> {
         let mut out = Vec::new();
         if let Some(fields) = self.world.get_resource::<crate::field::Fields>() {
@@ -391,6 +391,27 @@ impl<V: Vector> Simulation<V> {
                         reads.join(", ")
                     ));
                 }
+            }
+        }
+        let pair = self.world.resource::<crate::interaction::PairTerms<V>>();
+        for (pass, set) in [(0, "Density"), (1, "Forces")] {
+            let access = pair.access(pass);
+            if !access.is_empty() {
+                out.push(format!("pair pass ({set}):"));
+            }
+            for (name, reads, writes) in access {
+                let list = |v: &[&str]| {
+                    if v.is_empty() {
+                        "(not declared)".to_string()
+                    } else {
+                        v.join(", ")
+                    }
+                };
+                out.push(format!(
+                    "  {name}: reads {}; adds to {}",
+                    list(&reads),
+                    list(&writes)
+                ));
             }
         }
         if let Some(flow) = self.world.get_resource::<crate::field::DataFlow>() {

@@ -244,6 +244,14 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
         "continuity".into()
     }
 
+    fn reads(&self) -> Vec<&'static str> {
+        vec!["position", "velocity", "mass", "density", "pressure"]
+    }
+
+    fn writes(&self) -> Vec<&'static str> {
+        vec!["density_rate"]
+    }
+
     fn prepare(&mut self, parts: &Particles<V>) {
         let t = &mut self.0;
         t.walls_move = parts.vel[parts.n_fluid..]

@@ -125,6 +125,14 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for Viscosity<SEVERAL> {
         "artificial_viscosity".into()
     }
 
+    fn reads(&self) -> Vec<&'static str> {
+        vec!["position", "velocity", "mass", "density"]
+    }
+
+    fn writes(&self) -> Vec<&'static str> {
+        vec!["acceleration"]
+    }
+
     #[inline(always)]
     fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
         if !p.is_fluid(a) {

@@ -37,6 +37,14 @@ impl<V: Vector> PairTerm<V> for PressureTerm {
         "pressure_gradient".into()
     }
 
+    fn reads(&self) -> Vec<&'static str> {
+        vec!["position", "mass", "density", "pressure"]
+    }
+
+    fn writes(&self) -> Vec<&'static str> {
+        vec!["acceleration"]
+    }
+
     fn prepare(&mut self, parts: &Particles<V>) {
         self.p_rho2.resize(parts.len(), 0.0);
         self.p_rho2
