@@ -122,7 +122,7 @@ where
 
 /// Why the 150-byte floor is out of reach while each particle is an entity (the design
 /// card): bevy's cost for an entity that carries nothing but its index into the arrays
-/// (one `Slot`: the entity record, the table's column, its two change ticks and the entity
+/// (one `ArrayIndex`: the entity record, the table's column, its two change ticks and the entity
 /// lists), added to what the contiguous arrays of the step hold today, is already over 150
 /// bytes a particle at 23,018 particles, before the cell grid, the pair terms' factors and
 /// the integrator's state count. So moving every other component into the arrays alone
@@ -133,7 +133,7 @@ where
 fn an_entity_per_particle_and_the_arrays_alone_hold_more_than_150_bytes_a_particle() {
     use glam::DVec2;
     use sph_core::components::{
-        Density, Fluid, Mass, ParticleId, Position, Pressure, Slot, Velocity,
+        ArrayIndex, Density, Fluid, Mass, ParticleId, Position, Pressure, Velocity,
     };
     let s = scene(
         "dam_break_2d.ron",
@@ -153,7 +153,7 @@ fn an_entity_per_particle_and_the_arrays_alone_hold_more_than_150_bytes_a_partic
         .resource::<sph_core::particles::Particles<DVec2>>()
         .len();
     let arrays: f64 = sim.array_columns().iter().map(|(_, b)| b).sum();
-    let bare = entity_cost(n, Slot);
+    let bare = entity_cost(n, ArrayIndex);
     let framework = entity_cost(n, |i| {
         (
             Position(DVec2::ZERO),
@@ -162,7 +162,7 @@ fn an_entity_per_particle_and_the_arrays_alone_hold_more_than_150_bytes_a_partic
             Density(1000.0),
             Pressure(0.0),
             ParticleId(i),
-            Slot(i),
+            ArrayIndex(i),
             Fluid,
         )
     });

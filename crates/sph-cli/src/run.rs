@@ -37,9 +37,10 @@ fn output_dir(args: &RunArgs, scene: &Scene) -> PathBuf {
 }
 
 /// What a run writes into its folder (and removes there before it starts).
-const RUN_OUTPUTS: [&str; 7] = [
+const RUN_OUTPUTS: [&str; 8] = [
     "summary.json",
-    "checkpoint.bin",
+    sph_io::run_checkpoint::FILE,
+    sph_io::run_checkpoint::PREVIOUS,
     "frames.pvd",
     "frames",
     "frames_csv",
@@ -197,8 +198,12 @@ pub fn run(args: &RunArgs, registry: &Registry) -> u8 {
 pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
     let start = Instant::now();
     let dir = args.dir.as_path();
-    let saved = match RunCheckpoint::read(dir) {
-        Ok(c) => c,
+    let saved = match RunCheckpoint::read_latest(dir) {
+        Ok((c, None)) => c,
+        Ok((c, Some(why))) => {
+            eprintln!("warning: {why}");
+            c
+        }
         Err(e) => return bad_input(e),
     };
     let file = Path::new(&saved.scene_file);
@@ -281,10 +286,14 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
     let first_step = sim.steps();
     let mut outcome: Result<(), Divergence> = sim.initialize();
     let mut io_error = sim.world().resource::<OutputStatus>().error.clone();
+    // The step of the last checkpoint written, so that the one at the end is not written
+    // twice (it would push the one before it out of `checkpoint.prev.bin`).
+    let written = std::sync::atomic::AtomicU64::new(u64::MAX);
     let checkpoint = |sim: &mut Simulation<V>, io_error: &mut Option<String>| {
         let due = checkpoints.is_some_and(|c| c.due(sim.world().resource::<SimClock>()));
         if due && io_error.is_none() {
             *io_error = write_checkpoint(sim, drive).err();
+            written.store(sim.steps(), std::sync::atomic::Ordering::Relaxed);
         }
     };
     if outcome.is_ok() && drive.resumed_at.is_none() {
@@ -306,7 +315,12 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
         }
     });
     let step_limit = outcome.is_ok() && io_error.is_none() && !sim.reached(end);
-    if outcome.is_ok() && io_error.is_none() && checkpoints.is_some() && !step_limit {
+    if outcome.is_ok()
+        && io_error.is_none()
+        && checkpoints.is_some()
+        && !step_limit
+        && written.load(std::sync::atomic::Ordering::Relaxed) != sim.steps()
+    {
         io_error = write_checkpoint(sim, drive).err();
     }
     let loop_seconds = loop_start.elapsed().as_secs_f64();

@@ -268,3 +268,72 @@ fn resume_refuses_a_folder_without_a_checkpoint_or_of_another_scene() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn a_truncated_or_corrupt_checkpoint_falls_back_to_the_one_before_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The straight run to 0.12 s, for reference.
+    let straight = tmp.path().join("straight");
+    let mut args = run_args(&straight);
+    args.extend(["--end".into(), "0.12".into()]);
+    assert_eq!(output(sph().args(&args)).status.code(), Some(0));
+
+    // A run to 0.08 s: checkpoints at 0.04 (then `checkpoint.prev.bin`) and 0.08.
+    let out = tmp.path().join("out");
+    let mut args = run_args(&out);
+    args.extend(["--end".into(), "0.08".into()]);
+    assert_eq!(output(sph().args(&args)).status.code(), Some(0));
+    let newest = out.join(sph_io::run_checkpoint::FILE);
+    let previous = out.join(sph_io::run_checkpoint::PREVIOUS);
+    assert_eq!(RunCheckpoint::read(&out).unwrap().time, 0.08);
+    let bytes = std::fs::read(&newest).unwrap();
+
+    // One flipped byte fails the checksum; so does a file cut short.
+    for damage in ["flip", "truncate"] {
+        let mut bad = bytes.clone();
+        match damage {
+            "flip" => bad[bytes.len() / 2] ^= 0x40,
+            _ => bad.truncate(bytes.len() / 3),
+        }
+        std::fs::write(&newest, &bad).unwrap();
+        let err = RunCheckpoint::read(&out).unwrap_err();
+        assert!(err.contains("truncated or corrupt"), "{damage}: {err}");
+    }
+    let o = output(sph().args(["resume", out.to_str().unwrap(), "--end", "0.12", "--quiet"]));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("truncated or corrupt")
+            && err
+                .contains("resuming from the checkpoint before it, checkpoint.prev.bin (t = 0.040"),
+        "{err}"
+    );
+    // It ends as the run that was never damaged: frames and the final checkpoint.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let resumed_at = summary["resumed_at"].as_f64().unwrap();
+    assert!((0.04..0.041).contains(&resumed_at), "{resumed_at}");
+    assert_eq!(
+        RunCheckpoint::read(&out).unwrap().state,
+        RunCheckpoint::read(&straight).unwrap().state
+    );
+    for f in files(&straight)
+        .iter()
+        .filter(|f| f.starts_with("frames") || f.starts_with("probes"))
+    {
+        assert_eq!(
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(straight.join(f)).unwrap(),
+            "{}",
+            f.display()
+        );
+    }
+    // The damaged file was not kept as the fallback of the next checkpoint.
+    assert_eq!(RunCheckpoint::read_latest(&out).unwrap().1, None);
+    assert!(previous.exists());
+}

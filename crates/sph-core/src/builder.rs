@@ -263,7 +263,7 @@ impl<V: Vector> SimBuilder<V> {
             record::<Density>(true, true),
             record::<Pressure>(true, true),
             record::<ParticleId>(true, true),
-            record::<Slot>(true, true),
+            record::<ArrayIndex>(true, true),
         ];
         if several {
             components.push(record::<MaterialId>(true, false));
@@ -297,7 +297,7 @@ impl<V: Vector> SimBuilder<V> {
             .persist_component::<Mass>()
             .persist_component::<Density>()
             .persist_component::<Pressure>()
-            .persist_component::<Slot>()
+            .persist_component::<ArrayIndex>()
             .persist_resource::<Particles<V>>()
             .persist_resource::<SimClock>()
             .persist_resource::<DtStats>()
@@ -649,7 +649,7 @@ impl<V: Vector> SimBuilder<V> {
                 Density(density(p)),
                 Pressure(0.0),
                 ParticleId(id),
-                Slot(u32::MAX),
+                ArrayIndex(u32::MAX),
             )
         };
         let fluid_entities: Vec<Entity> = if several {

@@ -53,8 +53,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::marker::PhantomData;
 
-/// Version of the checkpoint layout; a checkpoint of another version is refused.
-pub const FORMAT: u32 = 2;
+/// Version of the checkpoint layout; a checkpoint of another version is refused. (3: the
+/// particles' array index is saved as `ArrayIndex`, formerly `Slot`.)
+pub const FORMAT: u32 = 3;
 
 /// What went wrong saving or restoring a checkpoint.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]

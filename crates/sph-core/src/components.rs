@@ -2,13 +2,13 @@
 //!
 //! A particle carries only what the scene's models need: every particle has a
 //! [`Position`], [`Velocity`], [`Mass`], [`Density`], [`Pressure`], a [`ParticleId`] and a
-//! [`Slot`]. Models may add their own components through
+//! [`ArrayIndex`]. Models may add their own components through
 //! [`SimBuilder::fluid_component`](crate::builder::SimBuilder::fluid_component).
 //!
 //! The rates of the last force evaluation (the accelerations `dv/dt` of fluid particles and,
 //! with continuity density, the density rates `d rho/dt`) are not components: they live in
 //! the contiguous [`Particles`](crate::particles::Particles) arrays (`acc`, `drho`), where the
-//! force and density systems write them, at the index each particle's [`Slot`] names; the
+//! force and density systems write them, at the index each particle's [`ArrayIndex`] names; the
 //! arrays keep them across steps, re-sorts and checkpoints.
 
 use crate::vector::Vector;
@@ -44,7 +44,7 @@ pub struct ParticleId(pub u32);
 /// Index of the particle in the contiguous [`Particles`](crate::particles::Particles)
 /// arrays of the next step; rewritten every step so that the arrays stay sorted by cell.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Slot(pub u32);
+pub struct ArrayIndex(pub u32);
 
 /// Marks a fluid particle: it moves under the forces.
 #[derive(Component, Clone, Copy, Debug, Default)]

@@ -52,7 +52,7 @@
 //! ```
 
 use crate::builder::SimBuilder;
-use crate::components::Slot;
+use crate::components::ArrayIndex;
 use crate::model::BuildError;
 use crate::particles::{ComponentSync, Particles};
 use crate::schedule::SphSet;
@@ -284,7 +284,9 @@ pub struct FieldSpec {
 
 /// The names of the built-in per-particle quantities every simulation has, which a model
 /// may read without any model providing them.
-pub const BUILT_IN: [&str; 5] = ["position", "velocity", "mass", "density", "pressure"];
+pub const BUILT_IN: [&str; 6] = [
+    "position", "velocity", "mass", "density", "pressure", "material",
+];
 
 /// Every field declared in a simulation, in the order of declaration.
 #[derive(Resource, Clone, Debug, Default)]
@@ -374,7 +376,7 @@ pub fn gather_field<F: Field, V: Vector>(
     column: Res<ColumnOf<F>>,
     sync: Res<ComponentSync>,
     mut parts: ResMut<Particles<V>>,
-    q: Query<(&Slot, &FieldValue<F, V>)>,
+    q: Query<(&ArrayIndex, &FieldValue<F, V>)>,
 ) {
     if !sync.copied {
         return;
@@ -392,7 +394,7 @@ pub fn gather_field<F: Field, V: Vector>(
 pub fn scatter_field<F: Field, V: Vector>(
     column: Res<ColumnOf<F>>,
     parts: Res<Particles<V>>,
-    mut q: Query<(&Slot, &mut FieldValue<F, V>)>,
+    mut q: Query<(&ArrayIndex, &mut FieldValue<F, V>)>,
 ) {
     let col = &F::Value::<V>::columns(&parts.fields)[column.0];
     for (slot, mut v) in q.iter_mut() {

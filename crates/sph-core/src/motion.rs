@@ -10,7 +10,7 @@
 //! calls [`SimBuilder::set_wall_motion`] with any [`WallMotionFn`].
 
 use crate::builder::SimBuilder;
-use crate::components::Slot as ArraySlot;
+use crate::components::ArrayIndex;
 use crate::model::{BuildError, Model, ParamError, Slot};
 use crate::particles::Particles;
 use crate::simulation::SimClock;
@@ -44,7 +44,7 @@ pub fn move_walls<V: Vector>(
     mut parts: ResMut<Particles<V>>,
     motions: Res<WallMotions<V>>,
     clock: Res<SimClock>,
-    q: Query<(&ArraySlot, &WallMotion<V>)>,
+    q: Query<(&ArrayIndex, &WallMotion<V>)>,
 ) {
     let t = clock.time + 0.5 * clock.dt;
     for (slot, m) in &q {

@@ -3,10 +3,10 @@
 //!
 //! Entities are the unit of authoring; the pair loops need contiguous data. At the start of a
 //! step [`gather`] copies every particle's components into [`Particles`] at the index its
-//! [`Slot`] names (fluid first, then walls). All evaluations and integrator stages of the step
+//! [`ArrayIndex`] names (fluid first, then walls). All evaluations and integrator stages of the step
 //! work on these arrays in parallel. At the end [`scatter`] copies the state back into the
 //! components, so that they hold the state after every step. Every [`RESORT_INTERVAL`] steps
-//! it also re-sorts the arrays in place by grid cell and rewrites each [`Slot`] to match,
+//! it also re-sorts the arrays in place by grid cell and rewrites each [`ArrayIndex`] to match,
 //! which keeps neighbours close in memory (particles move a small fraction of a cell per
 //! step, so the order stays close to sorted in between).
 //!
@@ -197,7 +197,7 @@ impl<V: Vector> Particles<V> {
 
 /// The rates (accelerations and density rates) carry across steps: the integrators that
 /// kick with the previous step's rates (leapfrog) and the force time-step limit read them.
-/// They are saved by index; the saved [`Slot`]s give each particle's index.
+/// They are saved by index; the saved [`ArrayIndex`]s give each particle's index.
 impl<V: Vector> crate::checkpoint::PersistResource for Particles<V> {
     type State = (Vec<V>, Vec<f64>);
     fn state(&self) -> Self::State {
@@ -250,7 +250,7 @@ pub type GatherQuery<'w, 's, V> = Query<
     's,
     (
         Entity,
-        &'static mut Slot,
+        &'static mut ArrayIndex,
         &'static ParticleId,
         &'static Position<V>,
         &'static Velocity<V>,
@@ -331,7 +331,7 @@ pub fn gather<V: Vector>(
 /// What one particle of a [`GatherQuery`] reads.
 type GatherItem<'a, V> = (
     Entity,
-    &'a Slot,
+    &'a ArrayIndex,
     &'a ParticleId,
     &'a Position<V>,
     &'a Velocity<V>,
@@ -365,7 +365,7 @@ pub type ScatterQuery<'w, 's, V> = Query<
     'w,
     's,
     (
-        &'static mut Slot,
+        &'static mut ArrayIndex,
         &'static mut Position<V>,
         &'static mut Velocity<V>,
         &'static mut Density,

@@ -122,7 +122,7 @@ impl<V: Vector> Simulation<V> {
             w.component_id::<Density>(),
             w.component_id::<Pressure>(),
             w.component_id::<ParticleId>(),
-            w.component_id::<Slot>(),
+            w.component_id::<ArrayIndex>(),
             w.component_id::<MaterialId>(),
             w.component_id::<Fluid>(),
         ]
