@@ -227,11 +227,34 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         .iter()
         .map(|b| b.bounds(dim, scene.base()))
         .collect::<Result<_, _>>()?;
+    // Along a periodic axis the tank's extent is the period: a wall beyond it would sit on
+    // both sides of the seam at once (and its particles pile into the seam's cells).
+    let periodic: Vec<usize> = scene.tank.periodic.iter().map(|a| a.index()).collect();
+    let across_seam = |j: usize, what: String, lo: f64, hi: f64, a: usize| {
+        let (pmin, pmax) = (scene.tank.min[a], scene.tank.max[a]);
+        let tol = 1e-9 * (pmax - pmin);
+        (lo < pmin - tol || hi > pmax + tol).then(|| {
+            SceneError::invalid(
+                format!("walls[{j}]"),
+                format!("{what}, extending from {lo} to {hi} m along the periodic axis {}", ["x", "y", "z"][a]),
+                format!(
+                    "a wall within the period {pmin} to {pmax} m of that axis (the tank's extent along it): a wall across the seam is on both of its sides"
+                ),
+            )
+        })
+    };
     for (j, wall) in scene.walls.iter().enumerate() {
         let at = |f: &str| format!("walls[{j}].{f}");
         match wall {
             WallSolid::Box { min, max, .. } => {
                 ordered_box(&format!("walls[{j}]"), min, max, dim)?;
+                for &a in &periodic {
+                    if let Some(e) =
+                        across_seam(j, format!("Box from {min:?} to {max:?}"), min[a], max[a], a)
+                    {
+                        return Err(e);
+                    }
+                }
                 for (i, (lo, hi)) in fluid.iter().enumerate() {
                     let tol = 1e-9 * scene.resolution.dx;
                     if (0..dim).all(|a| lo[a] < max[a] - tol && hi[a] > min[a] + tol) {
@@ -256,6 +279,18 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
                         "a nonzero normal",
                     ));
                 }
+                if let Some(&a) = periodic.iter().find(|&&a| normal[a] != 0.0) {
+                    return Err(SceneError::invalid(
+                        at("normal"),
+                        format!("{normal:?}"),
+                        format!(
+                            "a normal across the periodic axis {} (its component along it 0): a plane tilted to a periodic axis meets the seam (period {} to {} m)",
+                            ["x", "y", "z"][a],
+                            scene.tank.min[a],
+                            scene.tank.max[a]
+                        ),
+                    ));
+                }
                 for (i, (lo, hi)) in fluid.iter().enumerate() {
                     // The block's corner deepest behind the plane.
                     let depth: f64 = (0..dim)
@@ -277,7 +312,20 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
                 }
             }
             WallSolid::Particles { file, .. } => {
-                crate::geometry::read_particle_file(&scene.base().join(file), dim)?;
+                let points = crate::geometry::read_particle_file(&scene.base().join(file), dim)?;
+                for &a in &periodic {
+                    let (lo, hi) = points
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                            (lo.min(p[a]), hi.max(p[a]))
+                        });
+                    if let Some(e) = points
+                        .first()
+                        .and_then(|_| across_seam(j, format!("Particles from {file:?}"), lo, hi, a))
+                    {
+                        return Err(e);
+                    }
+                }
             }
         }
     }

@@ -452,4 +452,26 @@ fn periodic_axes_are_checked() {
         .replace("max: [1.0, 1.0], periodic", "max: [0.3, 1.0], periodic")
         .replace("max: [0.5, 0.5]", "max: [0.3, 0.5]"));
     assert!(short.contains("three kernel supports"), "{short}");
+    // A wall across the seam (the one that made the first neighbour build quadratic), a
+    // plane tilted to the periodic axis; a wall within the period is accepted.
+    let with_wall = |wall: &str| {
+        text.replace(
+            "boundaries: [DynamicParticles()],",
+            &format!("walls: [{wall}],\n    boundaries: [DynamicParticles()],"),
+        )
+    };
+    validate(&parse(&with_wall("Box(min: [0.6, 0.8], max: [0.9, 0.9])")).unwrap()).unwrap();
+    let seam = e(with_wall("Box(min: [-9.81, 0.8], max: [0.2, 0.9])"));
+    assert!(
+        seam.contains("walls[0]")
+            && seam.contains("from -9.81 to 0.2 m along the periodic axis x")
+            && seam.contains("within the period 0 to 1 m"),
+        "{seam}"
+    );
+    let tilted = e(with_wall("Plane(point: [0.0, 0.1], normal: [0.1, 1.0])"));
+    assert!(
+        tilted.contains("walls[0].normal") && tilted.contains("periodic axis x"),
+        "{tilted}"
+    );
+    validate(&parse(&with_wall("Plane(point: [0.0, 0.0], normal: [0.0, 1.0])")).unwrap()).unwrap();
 }
