@@ -596,6 +596,15 @@ mod terms {
         assert!(e.contains("writes `density`, a built-in quantity"), "{e}");
 
         let mut b = builder();
+        b.declare_field::<GradPhi>(FieldDecl::new("Test", DVec2::ZERO));
+        b.add_field_term(Count("grad_phi", vec![], Combine::Only));
+        let e = error(b);
+        assert!(
+            e.contains("Count(grad_phi) gives a scalar value, but `grad_phi` is a vector field"),
+            "{e}"
+        );
+
+        let mut b = builder();
         b.add_field_term(Count("normal", vec![], Combine::Only));
         let e = error(b);
         assert!(

@@ -113,6 +113,19 @@ pub trait FieldType<V: Vector>:
     fn from_components(values: &[f64]) -> Self;
     /// The value's components.
     fn components(self) -> Vec<f64>;
+    /// The value, whatever its type (for the field passes, without allocating).
+    #[doc(hidden)]
+    fn any(self) -> AnyValue<V>;
+}
+
+/// A field's value at one particle, scalar or vector.
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug)]
+pub enum AnyValue<V: Vector> {
+    /// A scalar field's value.
+    Scalar(f64),
+    /// A vector field's value.
+    Vector(V),
 }
 
 impl<V: Vector> FieldType<V> for f64 {
@@ -129,6 +142,9 @@ impl<V: Vector> FieldType<V> for f64 {
     fn components(self) -> Vec<f64> {
         vec![self]
     }
+    fn any(self) -> AnyValue<V> {
+        AnyValue::Scalar(self)
+    }
 }
 
 impl<V: Vector> FieldType<V> for V {
@@ -144,6 +160,9 @@ impl<V: Vector> FieldType<V> for V {
     }
     fn components(self) -> Vec<f64> {
         (0..V::DIM).map(|a| self.get(a)).collect()
+    }
+    fn any(self) -> AnyValue<V> {
+        AnyValue::Vector(self)
     }
 }
 
@@ -228,11 +247,6 @@ pub struct FieldColumns<V: Vector> {
 }
 
 impl<V: Vector> FieldColumns<V> {
-    /// Whether no field is declared.
-    pub fn is_empty(&self) -> bool {
-        self.scalars.is_empty() && self.vectors.is_empty()
-    }
-
     pub(crate) fn resize(&mut self, n: usize) {
         for c in &mut self.scalars {
             c.resize(n, 0.0);
@@ -278,7 +292,7 @@ pub struct FieldSpec {
     pub declared_by: Vec<String>,
     /// The value a particle starts with, as components.
     pub initial: Vec<f64>,
-    component: Option<ComponentId>,
+    component: ComponentId,
     type_name: &'static str,
 }
 
@@ -312,21 +326,7 @@ impl Fields {
 
     /// The component ids of the fields' [`FieldValue`] components.
     pub(crate) fn component_ids(&self) -> impl Iterator<Item = ComponentId> + '_ {
-        self.specs.iter().filter_map(|s| s.component)
-    }
-
-    /// The values of field `spec` in `parts`, as components, particle by particle.
-    pub fn values<V: Vector>(parts: &Particles<V>, spec: &FieldSpec) -> Vec<Vec<f64>> {
-        match spec.kind {
-            FieldKind::Scalar => parts.fields.scalars[spec.column]
-                .iter()
-                .map(|x| vec![*x])
-                .collect(),
-            FieldKind::Vector => parts.fields.vectors[spec.column]
-                .iter()
-                .map(|v| <V as FieldType<V>>::components(*v))
-                .collect(),
-        }
+        self.specs.iter().map(|s| s.component)
     }
 }
 
@@ -552,7 +552,7 @@ impl<V: Vector> SimBuilder<V> {
             output: decl.output,
             declared_by: vec![decl.by.to_string()],
             initial: decl.initial.components(),
-            component: Some(component),
+            component,
             type_name,
         });
         world.insert_resource(ColumnOf::<F>(column, PhantomData));

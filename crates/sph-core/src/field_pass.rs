@@ -67,7 +67,7 @@
 //! ```
 
 use crate::builder::SimBuilder;
-use crate::field::{FieldKind, FieldType, Fields};
+use crate::field::{AnyValue, FieldKind, FieldType, Fields};
 use crate::interaction::{Block, ETA2_PER_H2, Neighbour, complete_all};
 use crate::kernel::{Kernel, KernelShape};
 use crate::model::BuildError;
@@ -146,21 +146,15 @@ pub trait FieldTerm<V: Vector>: Send + Sync + 'static {
     fn finish(&self, parts: &Particles<V>, a: usize, sum: Self::Sum) -> Self::Out;
 }
 
-/// A term's value at one particle, whatever the term's type.
-#[derive(Clone, Copy, Debug)]
-enum Value<V: Vector> {
-    Scalar(f64),
-    Vector(V),
-}
-
 /// A [`FieldTerm`] behind a trait object.
 trait Erased<V: Vector>: Send + Sync {
     fn name(&self) -> String;
+    fn kind(&self) -> FieldKind;
     fn writes(&self) -> &'static str;
     fn reads(&self) -> Vec<&'static str>;
     fn combine(&self) -> Combine;
     fn prepare(&mut self, parts: &Particles<V>);
-    fn value(&self, parts: &Particles<V>, a: usize, nbrs: &[Neighbour<V>]) -> Option<Value<V>>;
+    fn value(&self, parts: &Particles<V>, a: usize, nbrs: &[Neighbour<V>]) -> Option<AnyValue<V>>;
 }
 
 struct Typed<T>(T);
@@ -168,6 +162,9 @@ struct Typed<T>(T);
 impl<V: Vector, T: FieldTerm<V>> Erased<V> for Typed<T> {
     fn name(&self) -> String {
         self.0.name()
+    }
+    fn kind(&self) -> FieldKind {
+        T::Out::KIND
     }
     fn writes(&self) -> &'static str {
         self.0.writes()
@@ -182,7 +179,7 @@ impl<V: Vector, T: FieldTerm<V>> Erased<V> for Typed<T> {
         self.0.prepare(parts);
     }
     #[inline]
-    fn value(&self, parts: &Particles<V>, a: usize, nbrs: &[Neighbour<V>]) -> Option<Value<V>> {
+    fn value(&self, parts: &Particles<V>, a: usize, nbrs: &[Neighbour<V>]) -> Option<AnyValue<V>> {
         let pairs = self.0.pairs();
         if pairs != Pairs::All && !parts.is_fluid(a) {
             return None;
@@ -193,18 +190,24 @@ impl<V: Vector, T: FieldTerm<V>> Erased<V> for Typed<T> {
                 sum += self.0.pair(parts, a, n);
             }
         }
-        let v = self.0.finish(parts, a, sum);
-        let c = v.components();
-        Some(match T::Out::KIND {
-            FieldKind::Scalar => Value::Scalar(c[0]),
-            FieldKind::Vector => Value::Vector(V::from_slice(&c)),
-        })
+        Some(self.0.finish(parts, a, sum).any())
     }
 }
 
-/// One pass: its terms, and for each the column it writes.
+/// One pass: the columns it writes (kind and index, each once), its terms with the place
+/// of their column among those, and the buffers of a sweep (kept, so that a pass allocates
+/// nothing in steady state).
 struct Pass<V: Vector> {
-    terms: Vec<(Box<dyn Erased<V>>, FieldKind, usize)>,
+    columns: Vec<(FieldKind, usize)>,
+    terms: Vec<(Box<dyn Erased<V>>, usize)>,
+    taken: Vec<Taken<V>>,
+    targets: Targets<V>,
+}
+
+/// A column taken out of the arrays for a sweep.
+enum Taken<V: Vector> {
+    Scalar(usize, Vec<f64>),
+    Vector(usize, Vec<V>),
 }
 
 /// The field terms of a simulation: added in any order, sorted into passes when the
@@ -224,7 +227,7 @@ impl<V: Vector> FieldTerms<V> {
             .map(|p| {
                 p.terms
                     .iter()
-                    .map(|(t, ..)| (t.name(), t.reads(), t.writes()))
+                    .map(|(t, _)| (t.name(), t.reads(), t.writes()))
                     .collect()
             })
             .collect()
@@ -233,11 +236,6 @@ impl<V: Vector> FieldTerms<V> {
     /// The fields the terms not yet sorted into passes write.
     pub(crate) fn pending_writes(&self) -> Vec<&'static str> {
         self.pending.iter().map(|t| t.writes()).collect()
-    }
-
-    /// Whether there is no term.
-    pub fn is_empty(&self) -> bool {
-        self.pending.is_empty() && self.passes.is_empty()
     }
 }
 
@@ -262,14 +260,16 @@ impl<V: Vector> Targets<V> {
     /// # Safety
     /// No other thread may read or write entry `a` of target `k` during the call.
     #[inline(always)]
-    unsafe fn add(&self, k: usize, a: usize, v: Value<V>) {
+    unsafe fn add(&self, k: usize, a: usize, v: AnyValue<V>) {
         let t = &self.0[k];
         assert!(a < t.len, "particle index within the column");
+        // The term's kind is the field's (checked by `order_passes`), so the pointer of
+        // that kind is the column's.
         // SAFETY: `a < len`, the column's length, and exclusive by the caller's guarantee.
         unsafe {
             match v {
-                Value::Scalar(x) => *t.scalar.add(a) += x,
-                Value::Vector(x) => *t.vector.add(a) += x,
+                AnyValue::Scalar(x) => *t.scalar.add(a) += x,
+                AnyValue::Vector(x) => *t.vector.add(a) += x,
             }
         }
     }
@@ -308,64 +308,43 @@ pub fn field_passes<V: Vector, K: KernelShape>(
     let r2max = grid.radius() * grid.radius();
     let eta2 = ETA2_PER_H2 * kernel.h() * kernel.h();
     for pass in &mut terms.passes {
-        for (t, ..) in &mut pass.terms {
+        for (t, _) in &mut pass.terms {
             t.prepare(&parts);
         }
         // The written columns leave the arrays for the sweep (no term of a pass reads what
         // the pass writes: the order guarantees it) and are zeroed.
-        let mut scalars: Vec<(usize, Vec<f64>)> = Vec::new();
-        let mut vectors: Vec<(usize, Vec<V>)> = Vec::new();
-        let mut target_of = Vec::with_capacity(pass.terms.len());
-        for (_, kind, col) in &pass.terms {
-            let k = match kind {
+        for &(kind, col) in &pass.columns {
+            pass.taken.push(match kind {
                 FieldKind::Scalar => {
-                    if let Some(k) = scalars.iter().position(|(c, _)| c == col) {
-                        k
-                    } else {
-                        let mut v = std::mem::take(&mut parts.fields.scalars[*col]);
-                        v.iter_mut().for_each(|x| *x = 0.0);
-                        scalars.push((*col, v));
-                        scalars.len() - 1
-                    }
+                    let mut v = std::mem::take(&mut parts.fields.scalars[col]);
+                    v.fill(0.0);
+                    Taken::Scalar(col, v)
                 }
                 FieldKind::Vector => {
-                    if let Some(k) = vectors.iter().position(|(c, _)| c == col) {
-                        k
-                    } else {
-                        let mut v = std::mem::take(&mut parts.fields.vectors[*col]);
-                        v.iter_mut().for_each(|x| *x = V::ZERO);
-                        vectors.push((*col, v));
-                        vectors.len() - 1
-                    }
+                    let mut v = std::mem::take(&mut parts.fields.vectors[col]);
+                    v.fill(V::ZERO);
+                    Taken::Vector(col, v)
                 }
-            };
-            target_of.push((*kind, k));
+            });
         }
-        let targets = Targets(
-            scalars
-                .iter_mut()
-                .map(|(_, v)| Target {
+        pass.targets.0.clear();
+        for t in &mut pass.taken {
+            pass.targets.0.push(match t {
+                Taken::Scalar(_, v) => Target {
                     scalar: v.as_mut_ptr(),
                     vector: std::ptr::null_mut(),
                     len: v.len(),
-                })
-                .chain(vectors.iter_mut().map(|(_, v)| Target {
+                },
+                Taken::Vector(_, v) => Target {
                     scalar: std::ptr::null_mut(),
                     vector: v.as_mut_ptr(),
                     len: v.len(),
-                }))
-                .collect(),
-        );
-        let target_index: Vec<usize> = target_of
-            .iter()
-            .map(|(kind, k)| match kind {
-                FieldKind::Scalar => *k,
-                FieldKind::Vector => scalars.len() + k,
-            })
-            .collect();
+                },
+            });
+        }
         let p = &*parts;
         let blocks = &terms.blocks[..workers];
-        let list = &pass.terms;
+        let (list, targets) = (&pass.terms, &pass.targets);
         (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .with_max_len(1)
@@ -378,21 +357,21 @@ pub fn field_passes<V: Vector, K: KernelShape>(
                     let count = block.collect(&grid, &p.pos, (a, usize::MAX), r2max);
                     let nbrs = &mut block.nbrs[..count];
                     complete_all::<V, K, false>(nbrs, &mut [], &kernel, eta2, (&p.vel, p.vel[a]));
-                    for ((t, ..), &target) in list.iter().zip(&target_index) {
+                    for (t, target) in list {
                         if let Some(v) = t.value(p, a, nbrs) {
                             // SAFETY: particle `a` lies in block `k`, which this task alone
                             // sweeps.
-                            unsafe { targets.add(target, a, v) };
+                            unsafe { targets.add(*target, a, v) };
                         }
                     }
                 }
             });
-        drop(targets);
-        for (col, v) in scalars {
-            parts.fields.scalars[col] = v;
-        }
-        for (col, v) in vectors {
-            parts.fields.vectors[col] = v;
+        pass.targets.0.clear();
+        for t in pass.taken.drain(..) {
+            match t {
+                Taken::Scalar(col, v) => parts.fields.scalars[col] = v,
+                Taken::Vector(col, v) => parts.fields.vectors[col] = v,
+            }
         }
     }
 }
@@ -424,16 +403,31 @@ impl<V: Vector> SimBuilder<V> {
         let mut slots: Vec<Option<Box<dyn Erased<V>>>> = pending.into_iter().map(Some).collect();
         terms.passes = passes
             .into_iter()
-            .map(|pass| Pass {
-                terms: pass
+            .map(|pass| {
+                let mut columns = Vec::new();
+                let terms = pass
                     .into_iter()
                     .map(|i| {
                         let t = slots[i].take().expect("each term is in one pass");
                         let spec = fields.get(t.writes()).expect("checked by order_passes");
-                        let (kind, column) = (spec.kind, spec.column);
-                        (t, kind, column)
+                        let column = (spec.kind, spec.column);
+                        let k = columns
+                            .iter()
+                            .position(|c| *c == column)
+                            .unwrap_or_else(|| {
+                                columns.push(column);
+                                columns.len() - 1
+                            });
+                        (t, k)
                     })
-                    .collect(),
+                    .collect();
+                let n = columns.len();
+                Pass {
+                    columns,
+                    terms,
+                    taken: Vec::with_capacity(n),
+                    targets: Targets(Vec::with_capacity(n)),
+                }
             })
             .collect();
         let passes = !terms.passes.is_empty();
@@ -458,10 +452,18 @@ fn order_passes<V: Vector>(
                 t.name()
             )));
         }
-        if fields.get(w).is_none() {
+        let Some(spec) = fields.get(w) else {
             return Err(BuildError::DataFlow(format!(
                 "the field term {} writes `{w}`, which no model of this scene declares",
                 t.name()
+            )));
+        };
+        if spec.kind != t.kind() {
+            return Err(BuildError::DataFlow(format!(
+                "the field term {} gives a {} value, but `{w}` is a {} field",
+                t.name(),
+                t.kind().label(),
+                spec.kind.label()
             )));
         }
         for r in t.reads() {

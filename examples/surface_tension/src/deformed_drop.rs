@@ -28,23 +28,7 @@ impl Model for DeformedDrop {
         ParamError::check_range("deformation", self.deformation, 0.0, 0.5)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        let names: Vec<String> = b
-            .config()
-            .materials
-            .iter()
-            .map(|m| m.name.clone())
-            .collect();
-        let material = names
-            .iter()
-            .position(|n| *n == self.material)
-            .ok_or_else(|| BuildError::Unsupported {
-                model: Self::NAME.into(),
-                reason: format!(
-                    "material {:?} is not one of the scene's materials: {}",
-                    self.material,
-                    names.join(", ")
-                ),
-            })?;
+        let material = crate::material_index(b, Self::NAME, &self.material)?;
         if self.center.len() != V::DIM {
             return Err(BuildError::Unsupported {
                 model: Self::NAME.into(),

@@ -26,3 +26,26 @@ pub fn register(registry: &mut sph_core::model::Registry) {
         .register::<SurfaceTension>()
         .register::<DeformedDrop>();
 }
+
+/// The index of the material called `name` among the scene's, or the error of `model`
+/// listing them.
+fn material_index<V: sph_core::vector::Vector>(
+    b: &sph_core::builder::SimBuilder<V>,
+    model: &str,
+    name: &str,
+) -> Result<usize, sph_core::model::BuildError> {
+    let materials = &b.config().materials;
+    materials
+        .iter()
+        .position(|m| m.name == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+            sph_core::model::BuildError::Unsupported {
+                model: model.into(),
+                reason: format!(
+                    "material {name:?} is not one of the scene's materials: {}",
+                    names.join(", ")
+                ),
+            }
+        })
+}

@@ -60,23 +60,8 @@ impl Model for SurfaceTension {
         ParamError::check_range("sigma", self.sigma, 0.0, 1e6)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        let names: Vec<String> = b
-            .config()
-            .materials
-            .iter()
-            .map(|m| m.name.clone())
-            .collect();
-        let Some(phase) = names.iter().position(|n| *n == self.material) else {
-            return Err(BuildError::Unsupported {
-                model: Self::NAME.into(),
-                reason: format!(
-                    "material {:?} is not one of the scene's materials: {}",
-                    self.material,
-                    names.join(", ")
-                ),
-            });
-        };
-        if names.len() < 2 {
+        let phase = crate::material_index(b, Self::NAME, &self.material)?;
+        if b.config().materials.len() < 2 {
             return Err(BuildError::Unsupported {
                 model: Self::NAME.into(),
                 reason: "an interface needs two materials".into(),
