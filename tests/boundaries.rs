@@ -117,3 +117,118 @@ fn still_water_beside(boundaries: &[&str]) {
         );
     }
 }
+
+/// What a force-set system of [`Observer`] saw during the last evaluation: the walls' own
+/// velocities (`vel`) and the velocities the pair terms see, of every particle.
+#[derive(bevy_ecs::prelude::Resource, Default)]
+struct Seen(Option<(usize, Vec<DVec2>, Vec<DVec2>)>);
+
+/// A user model that records, from the force set, what the pair terms are shown.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Observer;
+
+impl Model for Observer {
+    const NAME: &'static str = "Observer";
+    const SLOT: Slot = Slot::Force;
+    const HAS_PARAMS: bool = false;
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        b.insert_resource(Seen::default());
+        b.add_systems(SphSet::Forces, observe::<V>);
+        Ok(())
+    }
+}
+
+fn observe<V: Vector>(
+    parts: bevy_ecs::prelude::Res<Particles<V>>,
+    mut seen: bevy_ecs::prelude::ResMut<Seen>,
+) {
+    {
+        let two = |v: &V| {
+            let c = v.to_array3();
+            DVec2::new(c[0], c[1])
+        };
+        seen.0 = Some((
+            parts.n_fluid,
+            parts.vel.iter().map(two).collect(),
+            parts.pair_velocity().iter().map(two).collect(),
+        ));
+    }
+}
+
+/// The generalised walls' ghost velocities (Adami et al. 2012, eq. 22-23) live in a column of
+/// their own: in a cavity of fluid at rest under a lid sliding at 1 m/s, the force pass of the
+/// first step (forward Euler: the fluid still at rest) sees
+/// the lid particles near the fluid at `2 v_lid - 0 = 2 m/s`, lid particles out of the
+/// fluid's reach at rest, the fluid at its own velocity, while `vel` keeps every wall's own
+/// velocity (the lid's 1 m/s); after the step the pair terms are shown `vel` again.
+#[test]
+fn generalized_walls_show_the_fluid_ghost_velocities_from_a_column_of_their_own() {
+    let mut registry = sph_tests::registry();
+    registry.register::<Observer>();
+    let text = r#"(
+        dimension: 2,
+        resolution: (dx: 0.05, h_factor: 1.3),
+        materials: [(name: "fluid", density: 1000.0, sound_speed: Fixed(10.0), viscosity: 0.01)],
+        tank: (min: [0.0, 0.0], max: [1.0, 1.0], open_top: true),
+        blocks: [Box(min: [0.0, 0.0], max: [1.0, 1.0])],
+        walls: [Box(min: [-0.15, 1.0], max: [1.15, 1.15], motion: Sliding([1.0, 0.0]))],
+        density: Summation,
+        viscosity: Laminar(),
+        forces: [Observer],
+        boundaries: [GeneralizedWall(layers: 3, slip: NoSlip)],
+        integrator: Euler,
+        time_step: Fixed(dt: 1e-4),
+        end_time: 1e-4,
+    )"#;
+    let scene = sph_scene::parse_str(text, std::path::Path::new("lid.ron"), &registry)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let opts = sph_scene::BuildOptions {
+        run_dir: None,
+        registry: Some(registry),
+    };
+    let mut sim = sph_scene::build_dim::<DVec2>(&scene, &opts).unwrap();
+    sim.step().unwrap();
+    let (nf, vel, shown) = sim.world().resource::<Seen>().0.clone().expect("observed");
+    let parts = sim.world().resource::<Particles<DVec2>>();
+    let h = 1.3 * 0.05;
+    let reach = 2.0 * h;
+    let (mut near, mut far) = (0, 0);
+    for w in nf..vel.len() {
+        let x = parts.pos[w];
+        let lid = x.y > 1.0;
+        let expected_own = if lid { DVec2::X } else { DVec2::ZERO };
+        assert_eq!(
+            vel[w], expected_own,
+            "wall particle at {x}: its own velocity"
+        );
+        // Distance to the nearest fluid particle.
+        let d = (0..nf)
+            .map(|f| parts.pos[f].distance(x))
+            .fold(f64::INFINITY, f64::min);
+        if lid && d < reach * 0.999 {
+            near += 1;
+            assert!(
+                (shown[w] - 2.0 * DVec2::X).length() < 1e-12,
+                "lid particle at {x}: ghost velocity {} instead of (2, 0)",
+                shown[w]
+            );
+        } else if d > reach * 1.001 {
+            far += 1;
+            assert_eq!(shown[w], DVec2::ZERO, "wall particle at {x} out of reach");
+        }
+    }
+    assert!(
+        near > 10 && far > 10,
+        "{near} lid particles near the fluid, {far} far"
+    );
+    assert_eq!(
+        shown[..nf],
+        vel[..nf],
+        "the fluid is shown its own velocities"
+    );
+    assert_eq!(
+        parts.pair_velocity(),
+        &parts.vel[..],
+        "after the step the pair terms see `vel` again"
+    );
+}

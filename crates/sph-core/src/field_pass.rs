@@ -341,6 +341,7 @@ pub fn field_passes<V: Vector, K: KernelShape>(
             });
         }
         let p = &*parts;
+        let vel = p.pair_velocity();
         let blocks = &terms.blocks[..workers];
         let (list, targets) = (&pass.terms, &pass.targets);
         (0..n.div_ceil(BLOCK))
@@ -354,7 +355,7 @@ pub fn field_passes<V: Vector, K: KernelShape>(
                 for a in k * BLOCK..((k + 1) * BLOCK).min(n) {
                     let count = block.collect(&grid, &p.pos, (a, usize::MAX), r2max);
                     let nbrs = &mut block.nbrs[..count];
-                    complete_all::<V, K, false>(nbrs, &mut [], &kernel, eta2, (&p.vel, p.vel[a]));
+                    complete_all::<V, K, false>(nbrs, &mut [], &kernel, eta2, (vel, vel[a]));
                     for (t, target) in list {
                         if let Some(v) = t.value(p, a, nbrs) {
                             // SAFETY: particle `a` lies in block `k`, which this task alone

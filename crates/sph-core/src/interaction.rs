@@ -344,6 +344,37 @@ pub trait PairTerm<V: Vector>: Send + Sync + 'static {
             self.pair(parts, n.b, &n.reversed(a)),
         )
     }
+
+    /// Whether the sweep that visits each pair once gives the term its neighbours two at a
+    /// time ([`both_x2`](Self::both_x2)). Default: no.
+    const TWO_AT_A_TIME: bool = false;
+
+    /// [`both`](Self::both) of the two pairs `(a, n[0].b)` and `(a, n[1].b)`. Default: `both`
+    /// of each. A term whose formula is written once over a [`Lane`](crate::lanes::Lane) type
+    /// calls it here with two lanes ([`F64x2`](crate::lanes::F64x2)) and in `both` with one
+    /// (`f64`), and sets [`TWO_AT_A_TIME`](Self::TWO_AT_A_TIME): the two pairs' arithmetic
+    /// then runs in the lanes of one vector, the same to the bit (the artificial-viscosity
+    /// and continuity terms of `sph-models` do: `viscosity/artificial.rs`,
+    /// `density/continuity.rs`).
+    #[inline(always)]
+    fn both_x2(
+        &self,
+        parts: &Particles<V>,
+        a: usize,
+        n: &[Neighbour<V>; 2],
+    ) -> [(Self::Rate, Self::Rate); 2] {
+        [self.both(parts, a, &n[0]), self.both(parts, a, &n[1])]
+    }
+}
+
+impl<V: Vector> Neighbour<V> {
+    /// `f(n)` of each neighbour `n` of `nbrs` in a lane of its own (`nbrs` holds
+    /// [`S::N`](crate::lanes::Lane::N) neighbours): the inputs of a formula written over
+    /// lanes.
+    #[inline(always)]
+    pub fn lanes<S: crate::lanes::Lane>(nbrs: &[Self], mut f: impl FnMut(&Self) -> f64) -> S {
+        S::from_fn(|i| f(&nbrs[i]))
+    }
 }
 
 /// A [`PairTerm`] as the pass holds it: its loops over a particle's neighbours, compiled
@@ -417,7 +448,20 @@ impl<V: Vector, T: PairTerm<V>> Sweep<V> for Formula<T> {
         reaction: &mut [PairSum<V>],
     ) {
         let mut s = T::Rate::ZERO;
-        for (n, r) in nbrs.iter().zip(reaction) {
+        let mut done = 0;
+        if T::TWO_AT_A_TIME {
+            // The shares are added in the neighbours' order, as one at a time.
+            for (n, r) in nbrs.chunks_exact(2).zip(reaction.chunks_exact_mut(2)) {
+                let [(to_a0, to_b0), (to_a1, to_b1)] =
+                    self.0.both_x2(p, a, n.try_into().expect("a chunk of two"));
+                s.add(to_a0);
+                s.add(to_a1);
+                to_b0.add_to(&mut r[0]);
+                to_b1.add_to(&mut r[1]);
+                done += 2;
+            }
+        }
+        for (n, r) in nbrs[done..].iter().zip(reaction.iter_mut().skip(done)) {
             let (to_a, to_b) = self.0.both(p, a, n);
             s.add(to_a);
             to_b.add_to(r);
@@ -805,6 +849,9 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
     // Walls see only fluid neighbours when no term needs a wall-wall pair.
     let wall_pairs = list.iter().any(|t| t.wall_pairs());
     let nf = p.n_fluid;
+    // The velocities `vr` is taken from: the particles' own, or those a boundary model
+    // shows in their place.
+    let vel = p.pair_velocity();
     let bmax = |a: usize| if wall_pairs || a < nf { usize::MAX } else { nf };
     let stripes = grid
         .stripes()
@@ -862,7 +909,7 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                     }
                     let nbrs = &mut block.nbrs[..count];
                     let reaction = &mut block.reaction[..count];
-                    complete_all::<V, K, true>(nbrs, reaction, &kernel, eta2, (&p.vel, p.vel[a]));
+                    complete_all::<V, K, true>(nbrs, reaction, &kernel, eta2, (vel, vel[a]));
                     let mut sum = PairSum::default();
                     for t in list {
                         t.add_pairs(p, a, nbrs, &mut sum, reaction);
@@ -883,7 +930,7 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
                 for a in k * BLOCK..((k + 1) * BLOCK).min(n) {
                     let count = block.collect(&grid, &p.pos, (a, bmax(a)), r2max);
                     let nbrs = &mut block.nbrs[..count];
-                    complete_all::<V, K, false>(nbrs, &mut [], &kernel, eta2, (&p.vel, p.vel[a]));
+                    complete_all::<V, K, false>(nbrs, &mut [], &kernel, eta2, (vel, vel[a]));
                     let mut sum = PairSum::default();
                     for t in list {
                         t.add(p, a, nbrs, &mut sum);

@@ -25,6 +25,7 @@ pub mod field_sync;
 pub mod forces;
 pub mod interaction;
 pub mod kernel;
+pub mod lanes;
 pub mod material;
 pub mod model;
 pub mod motion;

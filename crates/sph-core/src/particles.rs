@@ -62,6 +62,9 @@ pub struct Particles<V: Vector> {
     /// The columns of the fields the models declared ([`field`](crate::field)); none
     /// unless a model declares one.
     pub fields: FieldColumns<V>,
+    /// The field column shown to the pair terms as every particle's velocity, while a
+    /// boundary model shows one ([`show_velocity`](Particles::show_velocity)).
+    shown_vel: Option<Column<V>>,
     ranks: Vec<u32>,
     counts: Vec<u32>,
     /// One bit per slot: taken by a particle in this gather (checks that slots are a
@@ -106,6 +109,35 @@ impl<V: Vector> Particles<V> {
     #[inline(always)]
     pub fn field_mut<T: FieldType<V>>(&mut self, c: Column<T>) -> &mut [T] {
         &mut T::columns_mut(&mut self.fields)[c.index()]
+    }
+
+    /// The velocities the pair terms see (`v_b` of `v_ab`, and [`Neighbour::vr`]): `vel`,
+    /// or the field column a boundary model shows in its place from its
+    /// [`Boundaries`](crate::schedule::SphSet::Boundaries) system to its
+    /// [`Constraints`](crate::schedule::SphSet::Constraints) system (the ghost velocities
+    /// that generalised walls show the fluid, Adami et al. 2012, eq. 22-23).
+    ///
+    /// [`Neighbour::vr`]: crate::interaction::Neighbour::vr
+    #[inline(always)]
+    pub fn pair_velocity(&self) -> &[V] {
+        match self.shown_vel {
+            Some(c) => self.field(c),
+            None => &self.vel,
+        }
+    }
+
+    /// Shows the pair terms the vector field column `c` as every particle's velocity
+    /// (see [`pair_velocity`](Particles::pair_velocity)) until
+    /// [`show_own_velocity`](Particles::show_own_velocity). The column must hold each fluid
+    /// particle's own velocity: only the walls' entries may differ. `vel` keeps every
+    /// particle's own velocity throughout.
+    pub fn show_velocity(&mut self, c: Column<V>) {
+        self.shown_vel = Some(c);
+    }
+
+    /// Shows the pair terms the particles' own velocities `vel` again.
+    pub fn show_own_velocity(&mut self) {
+        self.shown_vel = None;
     }
 
     /// Bytes held by the arrays per particle (capacity, not just length).

@@ -8,10 +8,15 @@
 //! and, for the viscous terms, the velocity `v_w = 2 v_wall - sum_f v_f W_wf / sum_f W_wf`
 //! (no-slip) or `v_w = sum_f v_f W_wf / sum_f W_wf` (free-slip: no shear with the wall).
 //!
-//! `v_wall` is the wall particle's own velocity at the first evaluation of the step (zero, or
-//! that of its prescribed motion, see [`crate::motion`]); the wall acceleration `a_w` is
-//! neglected. A wall particle with no fluid near it keeps the background pressure. The pressure includes
-//! the body-force term, so the hydrostatic pressure continues into the wall.
+//! `v_wall` is the wall particle's own velocity (zero, or that of its prescribed motion, see
+//! [`crate::motion`]); the wall acceleration `a_w` is neglected. The ghost velocities `v_w`
+//! live in a field of their own, `ghost_velocity`, which the walls show the pair terms in place
+//! of their own velocities from the [`Boundaries`](SphSet::Boundaries) set of each evaluation
+//! to its [`Constraints`](SphSet::Constraints) set ([`Particles::pair_velocity`]): the density
+//! pass before it sees the walls' own velocities, the force pass the ghost ones, and `vel`
+//! holds the walls' own velocities throughout. A wall particle with no fluid near it keeps the
+//! background pressure. The pressure includes the body-force term, so the hydrostatic pressure
+//! continues into the wall.
 
 use crate::boundary::dynamic_particles::add_wall_particles;
 use crate::eos::{TaitEos, TaitTable};
@@ -19,7 +24,7 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_core::builder::{Gravity, SimBuilder};
-use sph_core::clock::SimClock;
+use sph_core::field::{Column, Field, FieldDecl};
 use sph_core::kernel::{Kernel, KernelShape};
 use sph_core::model::{BuildError, Model, ParamError, Slot};
 use sph_core::neighbours::NeighbourList;
@@ -62,6 +67,14 @@ impl Default for GeneralizedWall {
     }
 }
 
+/// The velocity each particle shows the force pass's pair terms: a fluid particle's own, a
+/// wall particle's ghost velocity `v_w` (see [the module](self)).
+pub struct GhostVelocity;
+impl Field for GhostVelocity {
+    const NAME: &'static str = "ghost_velocity";
+    type Value<V: Vector> = V;
+}
+
 /// What [`extrapolate_wall_state`] needs besides the arrays, and its reused buffer.
 #[derive(Resource, Clone, Debug)]
 pub struct WallExtrapolation<V: Vector> {
@@ -69,16 +82,16 @@ pub struct WallExtrapolation<V: Vector> {
     pub eos: TaitEos,
     /// The tangential condition.
     pub slip: Slip,
+    /// The [`GhostVelocity`] column.
+    pub ghost: Column<V>,
     /// Pressure and velocity of each wall particle, before they are written.
     states: Vec<(f64, V)>,
-    /// The walls' own velocities, kept at the first evaluation of a step (the wall velocity
-    /// array holds the ghost velocities between the boundary and constraint sets).
-    own: Vec<V>,
 }
 
 impl Model for GeneralizedWall {
     const NAME: &'static str = "GeneralizedWall";
     const SLOT: Slot = Slot::Boundary;
+    const FIELDS: &'static [&'static str] = &[GhostVelocity::NAME];
     fn validate(&self) -> Result<(), ParamError> {
         ParamError::check_range("layers", self.layers as f64, 1.0, 10.0)
     }
@@ -92,27 +105,36 @@ impl Model for GeneralizedWall {
                 needs: "the Tait equation of state".into(),
             })?;
         add_wall_particles(b, self.layers as usize, Self::NAME)?;
+        let ghost =
+            b.declare_field::<GhostVelocity>(FieldDecl::new(Self::NAME, V::ZERO).internal());
         b.insert_resource(WallExtrapolation::<V> {
             eos,
             slip: self.slip,
+            ghost,
             states: Vec::new(),
-            own: Vec::new(),
         });
+        b.declare_access(
+            Self::NAME,
+            SphSet::Boundaries,
+            &["position", "velocity", "density", "pressure"],
+            &[GhostVelocity::NAME, "density", "pressure"],
+        );
         b.use_neighbour_list();
         sph_core::with_kernel!(b.kernel(), K => b.add_systems(SphSet::Boundaries, extrapolate_wall_state::<V, K>));
-        b.add_systems(SphSet::Constraints, restore_wall_velocity::<V>);
+        b.add_systems(SphSet::Constraints, show_own_velocity::<V>);
         Ok(())
     }
 }
 
-/// Sets every wall particle's pressure, density and velocity from the fluid near it.
+/// Sets every wall particle's pressure, density and ghost velocity from the fluid near it,
+/// copies the fluid's velocities into the ghost-velocity column, and shows that column to the
+/// pair terms.
 pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
     mut parts: ResMut<Particles<V>>,
     list: Res<NeighbourList>,
     kernel: Res<Kernel<K>>,
     gravity: Res<Gravity<V>>,
     mut wall: ResMut<WallExtrapolation<V>>,
-    clock: Res<SimClock>,
 ) {
     let p = &mut *parts;
     let nf = p.n_fluid;
@@ -121,15 +143,10 @@ pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
     let WallExtrapolation {
         eos,
         slip,
+        ghost,
         states,
-        own,
     } = &mut *wall;
-    let (eos, slip) = (*eos, *slip);
-    if clock.stage == 0 || own.len() != p.len() - nf {
-        own.clear();
-        own.extend_from_slice(&vel[nf..]);
-    }
-    let own = &*own;
+    let (eos, slip, ghost) = (*eos, *slip, *ghost);
     // The fluid state is read while the wall states are computed, then they are written.
     states.resize(p.len() - nf, (0.0, V::ZERO));
     states
@@ -152,7 +169,7 @@ pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
                 let pressure = (sp + g.dot(srho_r)) / sw;
                 let mean = sv * (1.0 / sw);
                 let v = match slip {
-                    Slip::NoSlip => own[i] * 2.0 - mean,
+                    Slip::NoSlip => vel[w] * 2.0 - mean,
                     Slip::FreeSlip => mean,
                 };
                 (pressure, v)
@@ -160,21 +177,22 @@ pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
                 (eos.background, V::ZERO)
             };
         });
-    for (i, (pressure, v)) in states.iter().enumerate() {
+    for (i, (pressure, _)) in states.iter().enumerate() {
         p.p[nf + i] = *pressure;
-        p.vel[nf + i] = *v;
         p.rho[nf + i] = eos.density(*pressure);
     }
+    let vel = std::mem::take(&mut p.vel);
+    let shown = p.field_mut(ghost);
+    shown[..nf].copy_from_slice(&vel[..nf]);
+    for (v, (_, ghost_v)) in shown[nf..].iter_mut().zip(states.iter()) {
+        *v = *ghost_v;
+    }
+    p.vel = vel;
+    p.show_velocity(ghost);
 }
 
-/// Puts the walls' own velocities back after the forces have read the ghost velocities, so
-/// that the next evaluation starts from them.
-pub fn restore_wall_velocity<V: Vector>(
-    mut parts: ResMut<Particles<V>>,
-    wall: Res<WallExtrapolation<V>>,
-) {
-    let nf = parts.n_fluid;
-    if wall.own.len() == parts.len() - nf {
-        parts.vel[nf..].copy_from_slice(&wall.own);
-    }
+/// Shows the pair terms the particles' own velocities again once the forces have read the
+/// ghost velocities, so that the next evaluation's density pass starts from them.
+pub fn show_own_velocity<V: Vector>(mut parts: ResMut<Particles<V>>) {
+    parts.show_own_velocity();
 }

@@ -17,6 +17,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_core::builder::SimBuilder;
 use sph_core::interaction::{DensityRate, Neighbour, PairStage, PairTerm};
+use sph_core::lanes::{F64x2, Lane};
 use sph_core::model::{BuildError, Model, ParamError, Slot};
 use sph_core::particles::Particles;
 use sph_core::vector::Vector;
@@ -193,7 +194,7 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
 
     fn prepare(&mut self, parts: &Particles<V>) {
         let t = &mut self.0;
-        t.walls_move = parts.vel[parts.n_fluid..]
+        t.walls_move = parts.pair_velocity()[parts.n_fluid..]
             .par_iter()
             .with_min_len(4096)
             .any(|v| v.length_squared() > 0.0);
@@ -217,48 +218,76 @@ impl<V: Vector, const SEVERAL: bool, const DIFFUSION: u8> PairTerm<V>
         self.both(p, a, n).0
     }
 
+    #[inline(always)]
+    fn both(&self, p: &Particles<V>, a: usize, n: &Neighbour<V>) -> (Self::Rate, Self::Rate) {
+        let (da, db): (f64, f64) =
+            self.0
+                .shares::<SEVERAL, DIFFUSION, f64>(p, a, std::slice::from_ref(n));
+        (DensityRate(da), DensityRate(db))
+    }
+
+    const TWO_AT_A_TIME: bool = true;
+
+    #[inline(always)]
+    fn both_x2(
+        &self,
+        p: &Particles<V>,
+        a: usize,
+        n: &[Neighbour<V>; 2],
+    ) -> [(Self::Rate, Self::Rate); 2] {
+        let (da, db): (F64x2, F64x2) = self.0.shares::<SEVERAL, DIFFUSION, F64x2>(p, a, n);
+        [0, 1].map(|i| (DensityRate(da.lane(i)), DensityRate(db.lane(i))))
+    }
+}
+
+impl<V: Vector> ContinuityParams<V> {
+    /// The formula: both shares of the pairs `(a, n[i].b)`, one pair in each lane of `S`.
+    ///
     /// `m_b F_ab v_ab . r_ab` to `a` and `m_a F_ab v_ab . r_ab` to `b` (`rho_a V_b ...` and
     /// `rho_b V_a ...` with several materials; `v_ab . r_ab` is the same both ways), plus,
-    /// between two fluid particles of one material, the diffusion
+    /// from a fluid particle `a` to fluid neighbours of its material, the diffusion
     /// `2 delta h c0 psi_ab F_ab r_ab^2 / (r_ab^2 + eta^2) V_b` to `a` and the same with
     /// `psi_ba` and `V_a` to `b` (`r dW/dr = F r^2`; `psi_ba = -(rho_a - rho_b) - rho_ba^H`,
     /// the hydrostatic series taken once for `x` and `-x`).
     #[inline(always)]
-    fn both(&self, p: &Particles<V>, a: usize, n: &Neighbour<V>) -> (Self::Rate, Self::Rate) {
-        let t = &self.0;
-        let (mass, rho, vol, nf) = t.arrays::<SEVERAL, DIFFUSION>(p);
-        let b = n.b;
-        let fv = n.f * n.vr;
+    fn shares<const SEVERAL: bool, const DIFFUSION: u8, S: Lane>(
+        &self,
+        p: &Particles<V>,
+        a: usize,
+        n: &[Neighbour<V>],
+    ) -> (S, S) {
+        let (mass, rho, vol, nf) = self.arrays::<SEVERAL, DIFFUSION>(p);
+        let at = |x: &[f64]| Neighbour::lanes::<S>(n, |n| x[n.b]);
+        let fv = Neighbour::lanes::<S>(n, |n| n.f) * Neighbour::lanes(n, |n| n.vr);
         let (mut da, mut db) = if SEVERAL {
-            (rho[a] * vol[b] * fv, rho[b] * vol[a] * fv)
+            (
+                S::splat(rho[a]) * at(vol) * fv,
+                at(rho) * S::splat(vol[a]) * fv,
+            )
         } else {
-            (mass[b] * fv, mass[a] * fv)
+            (at(mass) * fv, S::splat(mass[a]) * fv)
         };
-        if DIFFUSION > 0 {
+        if DIFFUSION > 0 && a < nf {
             let m_a = if SEVERAL { p.material[a] } else { 0 };
-            let k = t.per_material[usize::from(m_a)];
-            // Masked, not branched, to fluid pairs of one material.
-            let same = a < nf && b < nf && (!SEVERAL || p.material[b] == m_a);
-            let g = if same {
-                2.0 * t.delta * t.h * k.c0 * n.f * n.r2 * n.inv_r2
-            } else {
-                0.0
-            };
-            let psi = rho[a] - rho[b];
+            let k = self.per_material[usize::from(m_a)];
+            // Masked, not branched, to fluid neighbours of one material.
+            let g = (S::splat(2.0 * self.delta * self.h * k.c0)
+                * Neighbour::lanes(n, |n| n.f)
+                * Neighbour::lanes(n, |n| n.r2)
+                * Neighbour::lanes(n, |n| n.inv_r2))
+            .keep(|i| n[i].b < nf && (!SEVERAL || p.material[n[i].b] == m_a));
+            let psi = S::splat(rho[a]) - at(rho);
             let (psi_a, psi_b) = if DIFFUSION == 2 {
-                let (h_ab, h_ba) = k.hydrostatic.pair(k.hydro * t.g.dot(n.r));
+                let x = S::splat(k.hydro) * Neighbour::lanes(n, |n| self.g.dot(n.r));
+                let (h_ab, h_ba) = k.hydrostatic.pair(x);
                 (psi - h_ab, -psi - h_ba)
             } else {
                 (psi, -psi)
             };
-            if a < nf {
-                da += g * psi_a * vol[b];
-            }
-            if b < nf {
-                db += g * psi_b * vol[a];
-            }
+            da = da + g * psi_a * at(vol);
+            db = db + g * psi_b * S::splat(vol[a]);
         }
-        (DensityRate(da), DensityRate(db))
+        (da, db)
     }
 }
 
@@ -304,25 +333,109 @@ impl Hydrostatic {
     }
 
     /// `(rho^H(x), rho^H(-x))`, the differences seen from `a` and from `b` (`r_ba = -r_ab`),
-    /// from one series: its odd part changes sign, its even part does not.
+    /// from one series: its odd part changes sign, its even part does not; in each lane of
+    /// `S`.
     #[inline(always)]
-    pub fn pair(&self, x: f64) -> (f64, f64) {
-        if x.abs() < 1e-3 {
-            let [c1, c2, c3] = self.c;
+    pub fn pair<S: Lane>(&self, x: S) -> (S, S) {
+        if x.abs().all_below(1e-3) {
+            let [c1, c2, c3] = self.c.map(S::splat);
             let x2 = x * x;
             let odd = x * (c1 + c3 * x2);
             let even = c2 * x2;
             (even + odd, even - odd)
+        } else if S::N > 1 {
+            // Lane by lane, each by the series or by `powf` as one alone would be.
+            let each = |i: usize| self.pair::<f64>(x.lane(i));
+            (S::from_fn(|i| each(i).0), S::from_fn(|i| each(i).1))
         } else {
             let h = |x: f64| self.rho0 * ((1.0 + x).powf(self.e) - 1.0);
-            (h(x), h(-x))
+            (S::from_fn(|i| h(x.lane(i))), S::from_fn(|i| h(-x.lane(i))))
         }
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::Hydrostatic;
+    use super::{ContinuityParams, ContinuityTerm, DiffusionConstants, Hydrostatic};
+    use glam::DVec2;
+    use sph_core::interaction::{Neighbour, PairTerm};
+    use sph_core::particles::Particles;
+
+    /// Twelve particles (eight fluid, four walls) at scattered densities, and the pairs of
+    /// particle `a` with every other, with scattered kernel factors and approach rates.
+    fn pairs(a: usize) -> (Particles<DVec2>, Vec<Neighbour<DVec2>>) {
+        let mut p = Particles::<DVec2>::default();
+        let n = 12;
+        p.n_fluid = 8;
+        p.pos = (0..n)
+            .map(|i| DVec2::new(0.01 * i as f64, 0.003 * (i * i % 7) as f64))
+            .collect();
+        p.vel = vec![DVec2::ZERO; n];
+        p.mass = (0..n).map(|i| 0.1 + 0.001 * i as f64).collect();
+        p.rho = (0..n)
+            .map(|i| 1000.0 + 0.37 * (i * 5 % 11) as f64)
+            .collect();
+        p.p = vec![0.0; n];
+        let nbrs = (0..n)
+            .filter(|&b| b != a)
+            .map(|b| {
+                let r = p.pos[a] - p.pos[b];
+                let r2 = r.length_squared();
+                Neighbour {
+                    b,
+                    r,
+                    r2,
+                    f: -1e4 * (1.0 + b as f64 * 0.1),
+                    inv_r2: 1.0 / (r2 + 1e-6),
+                    vr: 0.02 * (b as f64 - 5.5),
+                }
+            })
+            .collect();
+        (p, nbrs)
+    }
+
+    /// The formula in two lanes gives each pair what it gives one pair at a time, to the bit,
+    /// from a fluid particle and from a wall, with each diffusion (one of the hydrostatic
+    /// differences past the series, for `powf`).
+    #[test]
+    fn two_pairs_in_lanes_give_what_one_pair_at_a_time_gives() {
+        fn check<const D: u8>(g: DVec2) {
+            let constants = DiffusionConstants {
+                c0: 30.0,
+                hydro: 1000.0 / (1000.0 * 900.0 / 7.0),
+                hydrostatic: Hydrostatic::new(1000.0, 7.0),
+            };
+            for a in [0, 3, 7, 9] {
+                let (p, nbrs) = pairs(a);
+                let mut term = ContinuityTerm::<DVec2, false, D>(ContinuityParams {
+                    per_material: vec![constants],
+                    delta: 0.1,
+                    h: 0.013,
+                    g,
+                    vol: Vec::new(),
+                    walls_move: false,
+                });
+                term.prepare(&p);
+                for two in nbrs.chunks_exact(2) {
+                    let got = term.both_x2(&p, a, two.try_into().unwrap());
+                    for (i, n) in two.iter().enumerate() {
+                        let one = term.both(&p, a, n);
+                        assert_eq!(
+                            (got[i].0.0.to_bits(), got[i].1.0.to_bits()),
+                            (one.0.0.to_bits(), one.1.0.to_bits()),
+                            "diffusion {D}, a = {a}, b = {}",
+                            n.b
+                        );
+                    }
+                }
+            }
+        }
+        check::<0>(DVec2::new(0.0, -9.81));
+        check::<1>(DVec2::new(0.0, -9.81));
+        check::<2>(DVec2::new(0.0, -9.81));
+        // A gravity strong enough that some pairs leave the series for `powf`.
+        check::<2>(DVec2::new(0.0, -9.81e4));
+    }
 
     #[test]
     fn the_hydrostatic_series_matches_powf_on_both_sides() {
@@ -342,6 +455,25 @@ mod tests {
                 "x = {x}: {ba} against {}",
                 exact(-x)
             );
+        }
+    }
+
+    /// In two lanes, each lane takes the series or `powf` as it would alone, whatever the
+    /// other lane needs.
+    #[test]
+    fn the_hydrostatic_difference_in_two_lanes_is_that_of_each_lane_alone() {
+        use sph_core::lanes::{F64x2, Lane};
+        let h = Hydrostatic::new(1000.0, 7.0);
+        let xs = [-9e-4, 0.0, 2e-4, 0.01, -0.2];
+        for &x0 in &xs {
+            for &x1 in &xs {
+                let (ab, ba) = h.pair(F64x2::from_fn(|i| [x0, x1][i]));
+                for (i, x) in [x0, x1].into_iter().enumerate() {
+                    let (one_ab, one_ba) = h.pair(x);
+                    assert_eq!(ab.lane(i).to_bits(), one_ab.to_bits(), "{x0} {x1}");
+                    assert_eq!(ba.lane(i).to_bits(), one_ba.to_bits(), "{x0} {x1}");
+                }
+            }
         }
     }
 }

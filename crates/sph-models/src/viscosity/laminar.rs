@@ -193,7 +193,7 @@ impl<V: Vector, const SEVERAL: bool> PairTerm<V> for LaminarTerm<SEVERAL> {
     #[inline(always)]
     fn both(&self, p: &Particles<V>, a: usize, n: &Neighbour<V>) -> (Self::Rate, Self::Rate) {
         // Cut to one length, so that one bounds check on `b` serves all.
-        let (vel, mass) = (&p.vel[..p.len()], &p.mass[..p.len()]);
+        let (vel, mass) = (&p.pair_velocity()[..p.len()], &p.mass[..p.len()]);
         let coef = self.coefficient(p, a, n);
         let vab = vel[a] - vel[n.b];
         (
