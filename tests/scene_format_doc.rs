@@ -32,7 +32,7 @@ const SCENES: [&str; 2] = [
         time_step: Adaptive(safety: 0.2),
         end_time: 1.0,
         output: (dir: "out/x", interval: 0.1),
-        probes: [Front(every: 0.1), Pressure(name: "p", at: [0.5, 0.1], every: 0.1), KineticEnergy(every: 0.1)],
+        probes: [Front(every: 0.1), PointPressure(name: "p", at: [0.5, 0.1], every: 0.1), KineticEnergy(every: 0.1)],
         outputs: [Vtk(every: 0.1), Csv(every: 0.1)],
         seed: 3,
         leaving: Remove,

@@ -206,6 +206,15 @@ pub fn resume(args: &ResumeArgs, registry: &Registry) -> u8 {
         }
         Err(e) => return bad_input(e),
     };
+    // A killed run may have left the temporary file of a write it did not finish.
+    match sph_io::atomic::remove_unfinished_writes(dir) {
+        Ok(0) => {}
+        Ok(n) => eprintln!(
+            "removed {n} unfinished write(s) the stopped run left in {}",
+            dir.display()
+        ),
+        Err(e) => return bad_input(format!("{}: {e}", dir.display())),
+    }
     let file = Path::new(&saved.scene_file);
     let mut scene = match sph_scene::parse::parse_str(&saved.scene, file, registry) {
         Ok(s) => s,

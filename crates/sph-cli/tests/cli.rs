@@ -16,7 +16,7 @@ const SCENE: &str = r#"(
     integrator: Symplectic,
     end_time: 0.02,
     output: (interval: 0.01),
-    probes: [Front(), Pressure(name: "p_bottom", at: [0.25, 0.05]), KineticEnergy()],
+    probes: [Front(), PointPressure(name: "p_bottom", at: [0.25, 0.05]), KineticEnergy()],
     outputs: [Vtk()],
 )
 "#;

@@ -67,11 +67,16 @@ fn files(dir: &Path) -> Vec<PathBuf> {
 
 /// Every file present parses: VTK frames with an independent XML reader (vtkio), the
 /// collection names only frames that exist, CSV rows all have the header's width, the
-/// checkpoint and the summary read back.
-fn assert_every_file_parses(dir: &Path) {
+/// checkpoint and the summary read back. With `killed`, the temporary file of a write the
+/// kill cut short (`.NAME.XXXXXX`, never under a final name) may stand beside them.
+fn assert_every_file_parses(dir: &Path, killed: bool) {
     for rel in files(dir) {
         let path = dir.join(&rel);
         let name = rel.display().to_string();
+        let file_name = rel.file_name().unwrap().to_string_lossy();
+        if killed && file_name.starts_with('.') && file_name.len() > 8 {
+            continue;
+        }
         match path.extension().and_then(|e| e.to_str()) {
             Some("vtu") => {
                 vtkio::Vtk::import(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -160,7 +165,7 @@ fn a_run_killed_between_checkpoints_resumes_to_the_same_state_bit_for_bit() {
         saved.time
     );
     assert!(!killed.join("summary.json").exists());
-    assert_every_file_parses(&killed);
+    assert_every_file_parses(&killed, true);
 
     let o = output(sph().args(["resume", killed.to_str().unwrap(), "--quiet"]));
     assert_eq!(
@@ -169,7 +174,7 @@ fn a_run_killed_between_checkpoints_resumes_to_the_same_state_bit_for_bit() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    assert_every_file_parses(&killed);
+    assert_every_file_parses(&killed, false);
 
     let a = RunCheckpoint::read(&straight).unwrap();
     let b = RunCheckpoint::read(&killed).unwrap();

@@ -433,3 +433,45 @@ fn a_step_cap_bounds_every_run() {
     assert_eq!(r.summary["steps"], 50);
     assert!(r.out.join("frames/frame_000001.vtu").exists());
 }
+
+/// Particles piled into one neighbour cell (here 400 fluid particles of a file, 0.11 dx
+/// apart, so that no two are close enough to be refused when the scene is built) stop the
+/// run before its first pair loop, which would grow as the square of the pile, with the
+/// cell's count and where it is.
+#[test]
+fn a_pile_of_particles_in_one_cell_stops_the_run_before_the_pair_loop() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("pile.csv");
+    let points: String = (0..400)
+        .map(|k| {
+            let (i, j) = (k % 20, k / 20);
+            format!("{},{}\n", 3.0 + 0.0022 * i as f64, 0.5 + 0.0022 * j as f64)
+        })
+        .collect();
+    std::fs::write(&file, points).unwrap();
+    let r = run(
+        "dam_break_2d.ron",
+        &[
+            "resolution.dx=0.02",
+            &format!(
+                r#"blocks=[{{"Box":{{"min":[0.0,0.0],"max":[1.0,2.0]}}}},{{"Particles":{{"file":{:?}}}}}]"#,
+                file.to_str().unwrap()
+            ),
+            FRAMES,
+        ],
+        100,
+    );
+    let err = r.stderr();
+    assert_eq!(r.code(), Some(1), "{err}");
+    assert!(
+        err.contains("diverged at step 0")
+            && err.contains("fluid particle")
+            && err.contains("particles in its neighbour cell = ")
+            && err.contains("at most 32 (8 times the 4 of a lattice of spacing dx = 0.02 m"),
+        "{err}"
+    );
+    assert_eq!(r.summary["status"], "diverged");
+    let d = &r.summary["divergence"];
+    assert!(d["value"].as_f64().unwrap() > 32.0, "{d}");
+    assert_eq!(d["step"], 0, "{d}");
+}

@@ -3,7 +3,7 @@
 use crate::components::ComponentRecord;
 use crate::components::*;
 pub use crate::config::{FluidProperties, OutputInterval, RunDirectory};
-use crate::diagnostics::{RunStatus, check_divergence};
+use crate::diagnostics::{RunStatus, check_divergence, stop_on_crowding};
 use crate::error::BuildError;
 use crate::forces::body::{BodyForce, BodyForceModel, body_force};
 use crate::interaction::{PairStage, PairTerm, PairTerms, pair_pass};
@@ -422,7 +422,10 @@ impl<V: Vector> SimBuilder<V> {
         b.add_systems(SphSet::Gather, gather::<V>);
         b.add_systems(SphSet::TimeStep, (acoustic_limit::<V>, force_limit::<V>));
         b.add_systems(SphSet::ChooseDt, choose_dt);
-        b.add_systems(SphSet::Neighbours, build_neighbours::<V>);
+        b.add_systems(
+            SphSet::Neighbours,
+            (build_neighbours::<V>, stop_on_crowding::<V>).chain(),
+        );
         if periodic.is_some() {
             b.add_systems(SphSet::Constraints, wrap_periodic::<V>);
         }
@@ -726,6 +729,11 @@ impl<V: Vector> SimBuilder<V> {
             flow.check(&self.fields())?;
         }
         self.check_pair_term_reads()?;
+        crate::spacing::check_separation(
+            &self.fluid.iter().map(|p| p.pos).collect::<Vec<_>>(),
+            &self.walls.iter().map(|p| p.pos).collect::<Vec<_>>(),
+            self.config.dx,
+        )?;
         self.add_field_passes()?;
         self.add_pair_passes();
         let volume = self.config.dx.powi(V::DIM as i32);

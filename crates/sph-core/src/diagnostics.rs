@@ -6,7 +6,9 @@
 //! `rho / rho0` leaves `[0.5, 2]`. Wall particles are checked for their density.
 
 use crate::clock::SimClock;
+use crate::config::FluidProperties;
 use crate::material::{Material, Materials};
+use crate::neighbours::NeighbourGrid;
 use crate::particles::Particles;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
@@ -64,6 +66,56 @@ pub struct RunStatus {
 /// Run condition: no divergence so far.
 pub fn healthy(status: Res<RunStatus>) -> bool {
     status.diverged.is_none()
+}
+
+/// The most particles a neighbour cell may hold, as a multiple of the most that a lattice
+/// of spacing `dx` can put in it (`ceil(side / dx)` per axis, however the lattice sits). A
+/// weakly compressible fluid stays within a few per cent of its rest density (and
+/// [`DENSITY_RATIO_RANGE`] stops it at twice), so a cell past eight times that count holds
+/// particles piled up (walls built over each other, a particle file
+/// that repeats its points, a collapse): the candidate scan of the pair loop grows as the
+/// square of a cell's count, and a run would seem to hang where it should stop.
+pub const CROWDING: f64 = 8.0;
+
+/// Stops the run, before the pair loop of the evaluation, when a cell of the neighbour grid
+/// just built holds more than [`CROWDING`] times the particles of a lattice cell, naming
+/// the cell's centre, its count and a particle in it.
+pub fn stop_on_crowding<V: Vector>(
+    parts: Res<Particles<V>>,
+    grid: Res<NeighbourGrid<V>>,
+    props: Res<FluidProperties>,
+    clock: Res<SimClock>,
+    mut status: ResMut<RunStatus>,
+) {
+    let lattice: f64 = (0..V::DIM)
+        .map(|a| {
+            (grid.cell_side(a) / props.dx * (1.0 - 1e-9))
+                .ceil()
+                .max(1.0)
+        })
+        .product();
+    let limit = CROWDING * lattice;
+    if status.diverged.is_some() || f64::from(grid.max_in_cell()) <= limit {
+        return;
+    }
+    let Some((centre, count, i)) = grid.fullest_cell() else {
+        return;
+    };
+    let side = grid.cell_side(0);
+    status.diverged = Some(Divergence {
+        step: clock.step,
+        time: clock.time,
+        particle: parts.id[i],
+        kind: if i < parts.n_fluid { "fluid" } else { "wall" },
+        position: parts.pos[i].to_array3(),
+        quantity: "particles in its neighbour cell",
+        value: f64::from(count),
+        accepted: format!(
+            "at most {limit} ({CROWDING} times the {lattice} of a lattice of spacing dx = {} m in a cell {side:.4e} m on a side centred at {:?}): particles piled up, and the neighbour search would grow as the square of their count",
+            props.dx,
+            centre.to_array3(),
+        ),
+    });
 }
 
 /// Checks every particle and updates [`Compressibility`]; records the first failing

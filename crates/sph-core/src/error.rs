@@ -85,6 +85,27 @@ pub enum BuildError {
         /// The model or term that reads it.
         reader: String,
     },
+    /// A fluid particle starts closer to another particle than
+    /// [`MIN_SEPARATION`](crate::spacing::MIN_SEPARATION) spacings.
+    #[error(
+        "fluid particle {index} at {at:?} starts {distance:.3e} m from {other} at {other_at:?}, closer than {fraction} dx = {limit:.3e} m: blocks that overlap, a particle file that repeats a point, or an initial condition that moved particles onto others"
+    )]
+    TooClose {
+        /// The fluid particle's index (fluid particles in the order they were added).
+        index: usize,
+        /// Its position.
+        at: Vec<f64>,
+        /// The other particle: `fluid particle N` or `wall particle N`.
+        other: String,
+        /// The other particle's position.
+        other_at: Vec<f64>,
+        /// Their distance (m).
+        distance: f64,
+        /// The least distance accepted, as a fraction of the spacing.
+        fraction: f64,
+        /// The least distance accepted (m).
+        limit: f64,
+    },
     /// The model does not support this configuration.
     #[error("the {model} model: {reason}")]
     Unsupported {

@@ -35,6 +35,7 @@ pub mod persist;
 pub mod probes;
 pub mod schedule;
 pub mod simulation;
+pub mod spacing;
 pub mod timestep;
 pub mod type_name;
 pub mod vector;

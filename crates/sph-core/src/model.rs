@@ -303,6 +303,8 @@ impl Debug for ModelEntry {
 #[derive(Clone, Debug, Default)]
 pub struct Registry {
     entries: BTreeMap<(Slot, &'static str), Registration>,
+    /// Names models were known by before, to the names they carry now.
+    renamed: BTreeMap<(Slot, &'static str), &'static str>,
 }
 
 impl Registry {
@@ -317,6 +319,22 @@ impl Registry {
         self.entries
             .insert((M::SLOT, M::NAME), Registration::of::<M>());
         self
+    }
+
+    /// Records that the model now called `new` in `slot` was called `old` before, so that a
+    /// scene still using `old` is told the new name (the old one is not accepted: one name
+    /// per model).
+    pub fn rename(&mut self, slot: Slot, old: &'static str, new: &'static str) -> &mut Self {
+        self.renamed.insert((slot, old), new);
+        self
+    }
+
+    /// The name the model called `old` in `slot` carries now, if it was renamed.
+    pub fn renamed(&self, slot: Slot, old: &str) -> Option<&'static str> {
+        self.renamed
+            .iter()
+            .find(|((s, n), _)| *s == slot && *n == old)
+            .map(|(_, new)| *new)
     }
 
     /// The model called `name` in `slot`.

@@ -426,6 +426,36 @@ impl<V: Vector> NeighbourGrid<V> {
         self.radius
     }
 
+    /// The most particles one cell held at the last build.
+    pub fn max_in_cell(&self) -> u32 {
+        self.max_in_cell
+    }
+
+    /// The side of a cell along `axis` (m).
+    pub fn cell_side(&self, axis: usize) -> f64 {
+        1.0 / self.inv_cell[axis]
+    }
+
+    /// The cell of the last build that holds the most particles: its centre, its count and
+    /// the first particle in it (`None` before any build).
+    pub fn fullest_cell(&self) -> Option<(V, u32, usize)> {
+        let (c, n) = self
+            .cell_start
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .enumerate()
+            .max_by_key(|&(c, n)| (n, std::cmp::Reverse(c)))?;
+        let first = *self.sorted.get(self.cell_start[c] as usize)? as usize;
+        let mut centre = self.origin;
+        let mut rest = c;
+        for a in 0..V::DIM {
+            let i = rest % self.dims[a];
+            rest /= self.dims[a];
+            centre.set(a, self.origin.get(a) + (i as f64 + 0.5) / self.inv_cell[a]);
+        }
+        Some((centre, n, first))
+    }
+
     /// [`Self::for_each_near`] with wrapped cells and nearest images: each axis visits its
     /// distinct neighbouring cells (fewer when a period holds few cells).
     fn for_each_near_periodic(

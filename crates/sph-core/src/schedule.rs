@@ -225,6 +225,19 @@ impl PhaseSchedules {
             }
             // A diverged state is neither copied back nor written: the world and the output
             // files keep the last good state.
+            // Nor is a state evaluated once a check before the pair loops
+            // ([`stop_on_crowding`](crate::diagnostics::stop_on_crowding)) has stopped the run.
+            if phase == Phase::Evaluate {
+                s.configure_sets(
+                    (
+                        SphSet::Density,
+                        SphSet::EquationOfState,
+                        SphSet::Boundaries,
+                        SphSet::Forces,
+                    )
+                        .run_if(crate::diagnostics::healthy),
+                );
+            }
             if phase == Phase::End {
                 s.configure_sets(
                     (SphSet::Scatter, SphSet::Output).run_if(crate::diagnostics::healthy),

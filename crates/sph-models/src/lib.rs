@@ -96,7 +96,7 @@ pub mod prelude {
     pub use crate::initial::{Jitter, TaylorGreen, Uniform};
     pub use crate::integrate::{Euler, Leapfrog, Symplectic};
     pub use crate::motion::{Sinusoidal, Sliding, Translating};
-    pub use crate::probes::{Front, KineticEnergy, MaxSpeed, PointPressureProbe, VelocityLine};
+    pub use crate::probes::{Front, KineticEnergy, MaxSpeed, PointPressure, VelocityLine};
     pub use crate::shifting::fickian::Fickian;
     pub use crate::{
         forces::PressureGradient,
@@ -112,11 +112,12 @@ pub fn register(r: &mut Registry) {
     use crate::eos::tait::Tait;
     use crate::initial::{Jitter, TaylorGreen, Uniform};
     use crate::integrate::{Euler, Leapfrog, Symplectic};
-    use crate::probes::{Front, KineticEnergy, MaxSpeed, PointPressureProbe, VelocityLine};
+    use crate::probes::{Front, KineticEnergy, MaxSpeed, PointPressure, VelocityLine};
     use crate::{
         forces::PressureGradient,
         viscosity::{Artificial, Laminar},
     };
+    use sph_core::model::Slot;
     r.register::<Summation>()
         .register::<Continuity>()
         .register::<Tait>()
@@ -131,7 +132,7 @@ pub fn register(r: &mut Registry) {
         .register::<Symplectic>()
         .register::<Front>()
         .register::<KineticEnergy>()
-        .register::<PointPressureProbe>()
+        .register::<PointPressure>()
         .register::<MaxSpeed>()
         .register::<VelocityLine>()
         .register::<crate::probes::Sample>()
@@ -142,5 +143,9 @@ pub fn register(r: &mut Registry) {
         .register::<crate::shifting::fickian::Fickian>()
         .register::<crate::motion::Sliding>()
         .register::<crate::motion::Translating>()
-        .register::<crate::motion::Sinusoidal>();
+        .register::<crate::motion::Sinusoidal>()
+        // Scenes written before the models took their file and type names are told the new
+        // names.
+        .rename(Slot::Probe, "Pressure", "PointPressure")
+        .rename(Slot::Probe, "Field", "Sample");
 }

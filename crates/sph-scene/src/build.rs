@@ -167,9 +167,8 @@ pub fn build_dim<V: Vector>(
         }
     }
     let mut columns: Vec<Column> = Vec::with_capacity(scene.blocks.len());
-    for block in &scene.blocks {
+    for (block, seeds) in scene.blocks.iter().zip(crate::overlap::block_seeds(scene)?) {
         let material = material_index(scene, block);
-        let seeds = block.seeds(dx, dim, scene.base())?;
         b.add_block(seeds.into_iter().map(|x| ParticleInit {
             pos: V::from_slice(&x),
             vel: V::ZERO,

@@ -24,11 +24,11 @@ pub fn derive(scene: &Scene) -> Result<Derived, SceneError> {
     let up = dim - 1;
     let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
     let mut count = 0usize;
-    for block in &scene.blocks {
+    for (block, seeds) in scene.blocks.iter().zip(crate::overlap::block_seeds(scene)?) {
         let (min, max) = block.bounds(dim, scene.base())?;
         top = top.max(max[up]);
         bottom = bottom.min(min[up]);
-        count += block.seeds(dx, dim, scene.base())?.len();
+        count += seeds.len();
     }
     let depth = if top > bottom { top - bottom } else { 0.0 };
     let g = scene

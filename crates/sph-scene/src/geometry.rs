@@ -1,7 +1,7 @@
 //! Fluid blocks: their bounds and the particle positions that fill them.
 
 use crate::error::SceneError;
-use crate::schema::{Block, FieldInit};
+use crate::schema::{Block, FieldInit, Overlap};
 use crate::slots::InitialConditionModel;
 use std::path::{Path, PathBuf};
 
@@ -29,6 +29,16 @@ impl Block {
             | Block::Sphere { initial, .. }
             | Block::Cylinder { initial, .. }
             | Block::Particles { initial, .. } => initial,
+        }
+    }
+
+    /// What the block does where it overlaps an earlier block.
+    pub fn overlap(&self) -> Overlap {
+        match self {
+            Block::Box { overlap, .. }
+            | Block::Sphere { overlap, .. }
+            | Block::Cylinder { overlap, .. }
+            | Block::Particles { overlap, .. } => *overlap,
         }
     }
 

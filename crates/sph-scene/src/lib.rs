@@ -53,7 +53,7 @@
 //!     },
 //!     blocks: vec![Block::Box {
 //!         min: vec![0.0, 0.0], max: vec![1.0, 0.5], material: None, initial: vec![],
-//!         fields: Default::default(),
+//!         fields: Default::default(), overlap: Overlap::Refuse,
 //!     }],
 //!     walls: vec![],
 //!     density: Continuity::default().into(),
@@ -103,6 +103,7 @@ pub mod derive;
 pub mod error;
 pub mod geometry;
 pub mod locate;
+pub mod overlap;
 pub mod overrides;
 pub mod parse;
 pub mod schema;

@@ -239,6 +239,10 @@ pub enum Block {
         /// Initial-condition models applied in order; none (the fluid at rest) by default.
         #[serde(default)]
         initial: Vec<InitialConditionModel>,
+        /// What the block does where it overlaps a block listed before it: refused by
+        /// default; `Replace` takes the overlap, `Keep` leaves it to the earlier block.
+        #[serde(default, skip_serializing_if = "Overlap::is_refuse")]
+        overlap: Overlap,
         /// Initial values of model-owned fields on this block (`{"temperature": 350.0}`);
         /// each field declared by a model of the scene, unset ones at its declared value.
         #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
@@ -256,6 +260,10 @@ pub enum Block {
         /// Initial-condition models applied in order.
         #[serde(default)]
         initial: Vec<InitialConditionModel>,
+        /// What the block does where it overlaps a block listed before it: refused by
+        /// default; `Replace` takes the overlap, `Keep` leaves it to the earlier block.
+        #[serde(default, skip_serializing_if = "Overlap::is_refuse")]
+        overlap: Overlap,
         /// Initial values of model-owned fields on this block.
         #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
         fields: BTreeMap<String, FieldInit>,
@@ -274,6 +282,10 @@ pub enum Block {
         /// Initial-condition models applied in order.
         #[serde(default)]
         initial: Vec<InitialConditionModel>,
+        /// What the block does where it overlaps a block listed before it: refused by
+        /// default; `Replace` takes the overlap, `Keep` leaves it to the earlier block.
+        #[serde(default, skip_serializing_if = "Overlap::is_refuse")]
+        overlap: Overlap,
         /// Initial values of model-owned fields on this block.
         #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
         fields: BTreeMap<String, FieldInit>,
@@ -290,10 +302,38 @@ pub enum Block {
         /// Initial-condition models applied in order.
         #[serde(default)]
         initial: Vec<InitialConditionModel>,
+        /// What the block does where it overlaps a block listed before it: refused by
+        /// default; `Replace` takes the overlap, `Keep` leaves it to the earlier block.
+        #[serde(default, skip_serializing_if = "Overlap::is_refuse")]
+        overlap: Overlap,
         /// Initial values of model-owned fields on this block.
         #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
         fields: BTreeMap<String, FieldInit>,
     },
+}
+
+/// What a fluid block does where it overlaps a block listed before it (a point of the block
+/// strictly inside the earlier block's shape, or within half a spacing of a particle of an
+/// earlier particle file).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Overlap {
+    /// The scene is refused, naming both blocks and the extent of the overlap (the default):
+    /// two blocks filled over one region put two particle masses where the lattice holds one.
+    #[default]
+    Refuse,
+    /// The block takes the overlap: the particles of earlier blocks inside it are removed (a
+    /// second fluid carved out of a tank of the first, a block of other initial velocity).
+    Replace,
+    /// The earlier blocks keep the overlap: the block's own particles inside them are left
+    /// out (a tank composed of boxes that overlap).
+    Keep,
+}
+
+impl Overlap {
+    /// Whether this is the default, [`Overlap::Refuse`].
+    pub fn is_refuse(&self) -> bool {
+        *self == Overlap::Refuse
+    }
 }
 
 /// The initial value of a model-owned field: a number for a scalar field, one number per

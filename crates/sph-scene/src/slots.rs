@@ -28,8 +28,12 @@ fn lookup(slot: Slot, name: &str) -> Result<Registration, String> {
             .as_ref()
             .ok_or("model names can only be read through sph_scene::with_registry")?;
         registry.get(slot, name).ok_or_else(|| {
+            let renamed = match registry.renamed(slot, name) {
+                Some(new) => format!(" (it is now called `{new}`)"),
+                None => String::new(),
+            };
             format!(
-                "unknown {} model `{name}`; known {} models: {}",
+                "unknown {} model `{name}`{renamed}; known {} models: {}",
                 slot.label(),
                 slot.label(),
                 registry.names(slot).join(", ")
@@ -162,7 +166,7 @@ slot_type!(
     Slot::Integrator
 );
 slot_type!(
-    /// A probe (`Front()`, `Pressure(name: "p", at: [0.5, 0.1])`, `KineticEnergy()`).
+    /// A probe (`Front()`, `PointPressure(name: "p", at: [0.5, 0.1])`, `KineticEnergy()`).
     ProbeModel,
     Slot::Probe
 );

@@ -437,7 +437,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     for (i, p) in scene.probes.iter().enumerate() {
         model_check(format!("probes[{i}]"), &p.0)?;
         let mut points: Vec<(&str, &Vec<f64>)> = vec![];
-        if let Some(probe) = p.0.get::<PointPressureProbe>() {
+        if let Some(probe) = p.0.get::<PointPressure>() {
             points.push(("at", &probe.at));
         }
         if let Some(probe) = p.0.get::<VelocityLine>() {

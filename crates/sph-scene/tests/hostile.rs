@@ -23,7 +23,7 @@ const TEXT: &str = r#"(
     shifting: Fickian(),
     integrator: Symplectic,
     end_time: 0.001,
-    probes: [Front(), Pressure(name: "p", at: [0.5, 0.1]), VelocityLine(name: "u", from: [0.1, 0.1], to: [0.9, 0.9], points: 5)],
+    probes: [Front(), PointPressure(name: "p", at: [0.5, 0.1]), VelocityLine(name: "u", from: [0.1, 0.1], to: [0.9, 0.9], points: 5)],
     leaving: Remove,
 )"#;
 

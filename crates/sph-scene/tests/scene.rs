@@ -474,3 +474,119 @@ fn periodic_axes_are_checked() {
     );
     validate(&parse(&with_wall("Plane(point: [0.0, 0.0], normal: [0.0, 1.0])")).unwrap()).unwrap();
 }
+
+/// A scene that still names a model by a name it had before is told the name it has now,
+/// with where in the file it stands, and is not run under the old name.
+#[test]
+fn a_renamed_model_is_named_in_the_error() {
+    let text = TEXT.replace(
+        "end_time:",
+        "probes: [Pressure(name: \"p\", at: [0.5, 0.1])],\n    end_time:",
+    );
+    let e = parse(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("unknown probe model `Pressure` (it is now called `PointPressure`)")
+            && e.contains("s.ron:"),
+        "{e}"
+    );
+    let now = text.replace("Pressure(name", "PointPressure(name");
+    assert_eq!(parse(&now).unwrap().probes[0].0.name(), "PointPressure");
+}
+
+/// Two blocks of water and brine, the second overlapping the first, with `overlap` given.
+fn overlapping(overlap: &str) -> String {
+    with_block(
+        &format!(
+            r#"Box(min: [0.0, 0.0], max: [0.5, 0.5]), Box(min: [0.25, 0.0], max: [0.75, 0.25], material: "brine"{overlap})"#
+        ),
+        false,
+    )
+    .replace(
+        r#"materials: [(name: "water", density: 1000.0, sound_speed: Fixed(30.0))]"#,
+        TWO_MATERIALS,
+    )
+}
+
+/// Overlapping blocks are refused by default, naming both blocks, the extent of the overlap
+/// and where the later block stands in the file; blocks that only touch are accepted.
+#[test]
+fn overlapping_blocks_are_refused_with_the_overlap() {
+    let e = parse(&overlapping(""))
+        .and_then(|s| validate(&s).map(|_| s))
+        .unwrap_err()
+        .located(Path::new("s.ron"), &overlapping(""), &[])
+        .to_string();
+    // dx = 0.05: blocks[1] from x = 0.275 on, blocks[0] up to x = 0.475 and y = 0.225.
+    assert!(
+        e.contains("s.ron:10:")
+            && e.contains("blocks[1] = a block that overlaps blocks[0] from [0.275000, 0.025000] to [0.475000, 0.225000]")
+            && e.contains("25 of its particles lie inside blocks[0] and 25 of blocks[0]'s inside it")
+            && e.contains("`overlap: Replace`")
+            && e.contains("`overlap: Keep`"),
+        "{e}"
+    );
+    let touching = with_block(
+        "Box(min: [0.0, 0.0], max: [0.5, 0.25]), Box(min: [0.0, 0.25], max: [0.5, 0.5])",
+        false,
+    );
+    validate(&parse(&touching).unwrap()).unwrap();
+}
+
+/// `Replace` gives the overlap to the later block, `Keep` to the earlier one: either way
+/// one particle per lattice point, of the block that holds it.
+#[test]
+fn a_later_block_replaces_or_keeps_the_overlap_as_it_says() {
+    // blocks[0]: 10 x 10 water; blocks[1]: 10 x 5 brine, half of it over blocks[0].
+    for (overlap, water, brine) in [("Replace", 100 - 25, 50), ("Keep", 100, 50 - 25)] {
+        let scene = parse(&overlapping(&format!(", overlap: {overlap}"))).unwrap();
+        validate(&scene).unwrap();
+        let state = fluid_state(&scene);
+        let count = |id: u16| state.iter().filter(|s| s.3 == Some(id)).count();
+        assert_eq!((count(0), count(1)), (water, brine), "{overlap}");
+        let in_overlap = |x: &[f64; 2]| x[0] > 0.25 && x[0] < 0.5 && x[1] < 0.25;
+        let owner = if overlap == "Replace" { 1 } else { 0 };
+        assert!(
+            state
+                .iter()
+                .filter(|s| in_overlap(&s.0))
+                .all(|s| s.3 == Some(owner)),
+            "{overlap}"
+        );
+        // The resolved scene prints the option and reads back with it.
+        assert!(to_ron(&scene).contains(&format!("overlap: {overlap}")));
+    }
+    // A drop carved out of the tank it falls in: a circle replacing a box.
+    let drop = with_block(
+        "Box(min: [0.0, 0.0], max: [0.5, 0.5]), Sphere(center: [0.25, 0.25], radius: 0.1, overlap: Replace)",
+        false,
+    );
+    let scene = parse(&drop).unwrap();
+    validate(&scene).unwrap();
+    let state = fluid_state(&scene);
+    assert_eq!(state.len(), 100);
+}
+
+/// A particle file that repeats a point, or blocks whose particles end up on each other in
+/// any other way, is stopped before the first step with the particles' positions.
+#[test]
+fn coincident_particles_are_refused_with_their_positions() {
+    let dir = std::env::temp_dir().join(format!("sph-scene-coincident-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("points.csv");
+    std::fs::write(&file, "x,y\n0.1,0.1\n0.2,0.1\n0.1,0.1\n").unwrap();
+    let text = with_block(
+        &format!("Particles(file: {:?})", file.to_str().unwrap()),
+        false,
+    );
+    let scene = parse(&text).unwrap();
+    validate(&scene).unwrap();
+    let e = build_dim::<glam::DVec2>(&scene, &BuildOptions::default())
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.contains("fluid particle 0 at [0.1, 0.1] starts 0.000e0 m from fluid particle 2 at [0.1, 0.1], closer than 0.1 dx = 5.000e-3 m"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -6,7 +6,7 @@ pub mod front;
 pub mod height_gauge;
 pub mod kinetic_energy;
 pub mod max_speed;
-pub mod pressure;
+pub mod point_pressure;
 pub mod sample;
 pub mod velocity_line;
 
@@ -14,6 +14,6 @@ pub use front::Front;
 pub use height_gauge::HeightGauge;
 pub use kinetic_energy::{KineticEnergy, kinetic_energy};
 pub use max_speed::MaxSpeed;
-pub use pressure::PointPressureProbe;
+pub use point_pressure::PointPressure;
 pub use sample::Sample;
 pub use velocity_line::VelocityLine;

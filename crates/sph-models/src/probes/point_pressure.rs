@@ -19,7 +19,7 @@ use sph_core::vector::Vector;
 /// Pressure at a fixed point (`NAME.csv`: `t, p`), Shepard-interpolated from the fluid.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PointPressureProbe {
+pub struct PointPressure {
     /// File stem of the series.
     pub name: String,
     /// The point.
@@ -44,8 +44,8 @@ pub struct PointProbes<V: Vector> {
     grid: Option<NeighbourGrid<V>>,
 }
 
-impl Model for PointPressureProbe {
-    const NAME: &'static str = "Pressure";
+impl Model for PointPressure {
+    const NAME: &'static str = "PointPressure";
     const SLOT: Slot = Slot::Probe;
     fn validate(&self) -> Result<(), ParamError> {
         check_every(self.every)?;
@@ -53,7 +53,7 @@ impl Model for PointPressureProbe {
         check_point("at", &self.at)
     }
     fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
-        point_in_dimension::<V>("Pressure", &self.name, &self.at)?;
+        point_in_dimension::<V>("PointPressure", &self.name, &self.at)?;
         let series = add_series(b, &self.name, &["t", "p"]);
         let cadence = cadence(b, self.every);
         let probe = PointProbe {
