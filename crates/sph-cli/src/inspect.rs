@@ -14,8 +14,13 @@ pub fn check(args: &SceneArgs, registry: &Registry) -> u8 {
         run_dir: Some(std::env::temp_dir()),
         registry: Some(registry.clone()),
     };
-    match sph_scene::build(&scene, &opts) {
-        Ok(sim) => {
+    let before = heap::live_bytes();
+    // Built without outputs or probes, so that the timed steps below write nothing.
+    let mut quiet = scene.clone();
+    quiet.outputs.clear();
+    quiet.probes.clear();
+    match sph_scene::build(&quiet, &opts) {
+        Ok(mut sim) => {
             let (nf, nw) = counts(&sim);
             println!(
                 "{}: ok ({}D, {nf} fluid and {nw} wall particles, end time {} s)",
@@ -23,9 +28,71 @@ pub fn check(args: &SceneArgs, registry: &Registry) -> u8 {
                 scene.dimension,
                 scene.end_time
             );
+            println!("{}", cost(&mut sim, (nf, nw), scene.end_time, before));
             EXIT_OK
         }
         Err(e) => bad_input(e),
+    }
+}
+
+/// Wall time `sph check` spends stepping the scene to estimate its cost.
+const COST_SECONDS: f64 = 2.0;
+/// Most steps `sph check` takes to estimate the cost.
+const COST_STEPS: u64 = 20;
+
+/// What the run will cost, from the scene's first steps on this machine (up to
+/// [`COST_STEPS`] or [`COST_SECONDS`], at least one): the step size they took, the steps to
+/// `end` at that size, the heap the simulation holds and the wall time at their rate.
+fn cost(
+    sim: &mut AnySimulation,
+    (nf, nw): (usize, usize),
+    end: f64,
+    before: Option<usize>,
+) -> String {
+    let n = (nf + nw).max(1) as f64;
+    with_sim!(sim, s => {
+        if let Err(e) = s.initialize() {
+            return format!("cost: not estimated: the initial state fails the checks: {e}");
+        }
+        let started = std::time::Instant::now();
+        while s.steps() < COST_STEPS
+            && (s.steps() == 0 || started.elapsed().as_secs_f64() < COST_SECONDS)
+        {
+            if let Err(e) = s.step() {
+                return format!("cost: not estimated: step {} fails the checks: {e}", s.steps());
+            }
+        }
+        let wall = started.elapsed().as_secs_f64() / s.steps() as f64;
+        let dt = s.time() / s.steps() as f64;
+        let steps = (end / dt).ceil();
+        let memory = match before.zip(heap::live_bytes()) {
+            Some((b, l)) => {
+                let held = l.saturating_sub(b) as f64;
+                format!("{:.1} MB held ({:.0} bytes per particle)", held / 1e6, held / n)
+            }
+            None => format!("about {:.1} MB in the arrays", s.bytes_per_particle() * n / 1e6),
+        };
+        format!(
+            "cost: dt {dt:.3e} s over the first {} steps, so about {steps:.0} steps to {end} s; {memory}; {:.3e} s a step on this machine ({} threads, {:.2e} fluid particle-steps/s), so about {} of wall time",
+            s.steps(),
+            wall,
+            rayon::current_num_threads(),
+            nf as f64 / wall,
+            duration(steps * wall)
+        )
+    })
+}
+
+/// `seconds` as a person reads it: `12 s`, `4.2 min`, `3.1 h`, `2.5 days`.
+fn duration(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 7200.0 {
+        format!("{:.1} min", seconds / 60.0)
+    } else if seconds < 172_800.0 {
+        format!("{:.1} h", seconds / 3600.0)
+    } else {
+        format!("{:.1} days", seconds / 86_400.0)
     }
 }
 

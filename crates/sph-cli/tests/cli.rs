@@ -372,6 +372,14 @@ fn every_shipped_scene_passes_check() {
                 path.display(),
                 stderr(&o)
             );
+            let out = String::from_utf8_lossy(&o.stdout);
+            assert!(
+                out.contains("\ncost: dt ")
+                    && out.contains("steps to")
+                    && out.contains("of wall time"),
+                "{}: {out}",
+                path.display()
+            );
             n += 1;
         }
     }
@@ -716,4 +724,63 @@ fn an_output_folder_that_cannot_be_written_is_a_clear_error_not_a_panic() {
         assert!(!err.contains("panicked"), "{err}");
     }
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
+}
+
+/// `sph check` tells what a run will cost before it runs: its step count estimate from the
+/// first steps is within 25 % of the steps the run takes (the dam break's step shrinks as
+/// the front speeds up), and a legitimate but slow scene says it will take hours.
+#[test]
+fn check_estimates_the_steps_and_time_of_the_run() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/dam_break_2d.ron");
+    let scene = scene.to_str().unwrap();
+    let o = sph(&["check", scene, "--set", "end_time=0.1"]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    let estimate: f64 = out
+        .split("so about ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no step estimate in {out}"));
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("out");
+    let o = sph(&[
+        "run",
+        scene,
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "end_time=0.1",
+        "--set",
+        "outputs=[]",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let steps = summary["steps"].as_f64().unwrap();
+    assert!(
+        (estimate / steps - 1.0).abs() < 0.25,
+        "estimated {estimate} steps, the run took {steps}: {out}"
+    );
+    // A tank 10 km long at dx = 0.5 for 1000 s: legitimate, and slow (12.9 h on the
+    // project's 2-core build machine).
+    let o = sph(&[
+        "check",
+        scene,
+        "--set",
+        "resolution.dx=0.5",
+        "--set",
+        "tank.max=[10000.0, 4.0]",
+        "--set",
+        r#"blocks=[{"Box":{"min":[0.0,0.0],"max":[10000.0,2.0]}}]"#,
+        "--set",
+        "end_time=1000",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        out.contains("steps to 1000 s")
+            && (out.contains(" h of wall time") || out.contains(" days of wall time")),
+        "{out}"
+    );
 }
