@@ -89,28 +89,31 @@ fn render_all(args: &RenderArgs) -> Result<(), String> {
         ));
     }
     let out = dir.join("render");
-    // The colour range over every frame, so that the pictures of a video agree.
-    let mut progress = Progress::counting(2 * frames.len(), args.quiet);
+    // The colour range over every frame, so that the pictures of a video agree: a first
+    // pass reads every frame, the second draws each.
     let range = match range {
         Some(r) => Some(r),
         None => {
+            let mut progress = Progress::counting(frames.len(), args.quiet);
             let mut all: Option<(f64, f64)> = None;
             for (i, (t, file)) in frames.iter().enumerate() {
                 let frame = read_frame(&dir.join(file), *t, &args.field)?;
                 if let Some((lo, hi)) = frame.fluid_range() {
                     all = Some(all.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
                 }
-                progress.count(i + 1, "frames read");
+                progress.count(i + 1, "frames read for the colour range");
             }
+            progress.finish();
             all
         }
     };
     let _ = std::fs::remove_dir_all(&out);
+    let mut progress = Progress::counting(frames.len(), args.quiet);
     for (i, (t, file)) in frames.iter().enumerate() {
         let frame = read_frame(&dir.join(file), *t, &args.field)?;
         let png = out.join(format!("frame_{i:06}.png"));
         draw_frame(&png, &frame, &args.field, range, args.width)?;
-        progress.count(frames.len() + i + 1, "frames read and drawn");
+        progress.count(i + 1, "frames drawn");
     }
     progress.finish();
     let plots = draw_probes(dir, &out.join("probes"))?;

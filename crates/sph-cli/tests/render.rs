@@ -84,6 +84,13 @@ fn frames_and_probes_are_drawn_as_pictures() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{err}");
     assert!(err.contains("drew 5 frames and 4 probe plots"), "{err}");
+    // The two passes count the same frames, each of its own: no "10 of 10" beside "drew 5".
+    assert!(
+        err.contains("5 of 5 frames read for the colour range")
+            && err.contains("5 of 5 frames drawn")
+            && !err.contains("of 10"),
+        "{err}"
+    );
     assert_eq!(count(&out.join("render"), "png"), 5);
     for probe in ["front", "p_left_wall", "column", "kinetic_energy"] {
         let (_, coloured) = grey_and_coloured(&out.join(format!("render/probes/{probe}.png")));

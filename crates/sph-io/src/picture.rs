@@ -90,13 +90,24 @@ impl FrameData {
     }
 }
 
-/// A colour-bar label: three significant digits, in exponent form for large and small values.
-fn tick(v: f64) -> String {
-    let a = v.abs();
-    if a != 0.0 && !(1e-2..1e4).contains(&a) {
-        format!("{v:.2e}")
+/// The labels of a colour bar over `lo..hi`, all in one format: exponent form (three
+/// significant digits) when the bar's largest magnitude is 1e4 or more or below 1e-2, else
+/// fixed with the decimals that give it three significant digits (`2.50e4` beside `5.00e3`,
+/// or `5000` beside `2500`, never `2.50e4` beside `5000.000`).
+fn ticks(lo: f64, hi: f64) -> impl Fn(f64) -> String {
+    let top = lo.abs().max(hi.abs());
+    let exponent = top != 0.0 && !(1e-2..1e4).contains(&top);
+    let decimals = if top == 0.0 {
+        2
     } else {
-        format!("{v:.3}")
+        (2 - top.log10().floor() as i32).clamp(0, 4) as usize
+    };
+    move |v| {
+        if exponent {
+            format!("{v:.2e}")
+        } else {
+            format!("{v:.decimals$}")
+        }
     }
 }
 
@@ -185,6 +196,7 @@ pub fn draw_frame(
             )
             .map_err(|e| err(&e))?;
         // The colour bar.
+        let label = ticks(lo, hi);
         let mut scale = ChartBuilder::on(&bar)
             .margin_top(40)
             .margin_bottom(50)
@@ -197,7 +209,7 @@ pub fn draw_frame(
             .disable_mesh()
             .disable_x_axis()
             .y_label_style(("sans-serif", 14))
-            .y_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| label(*v))
             .draw()
             .map_err(|e| err(&e))?;
         let steps = 200;
@@ -348,5 +360,27 @@ pub fn write_png_frame<V: Vector>(
     match draw_frame(&path, &frame, &p.field, range, p.width) {
         Ok(()) => frames.written += 1,
         Err(e) => status.fail(&path, e),
+    }
+}
+
+#[cfg(test)]
+mod tick_tests {
+    use super::ticks;
+
+    #[test]
+    fn a_colour_bar_labels_every_tick_in_one_format() {
+        let f = ticks(0.0, 25_000.0);
+        assert_eq!(
+            [f(0.0), f(5000.0), f(25_000.0)],
+            ["0.00e0", "5.00e3", "2.50e4"]
+        );
+        let f = ticks(0.0, 5000.0);
+        assert_eq!([f(0.0), f(2500.0), f(5000.0)], ["0", "2500", "5000"]);
+        let f = ticks(998.0, 1002.5);
+        assert_eq!([f(998.0), f(1002.5)], ["998", "1002"]);
+        let f = ticks(0.0, 1.0);
+        assert_eq!([f(0.0), f(0.25), f(1.0)], ["0.00", "0.25", "1.00"]);
+        let f = ticks(-0.004, 0.003);
+        assert_eq!(f(-0.004), "-4.00e-3");
     }
 }
