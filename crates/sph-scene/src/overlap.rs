@@ -35,8 +35,10 @@ enum Region {
 }
 
 impl Region {
-    fn of(block: &Block, dx: f64, dim: usize, scene: &Scene) -> Result<Self, SceneError> {
-        Ok(match block {
+    /// The region of `block`, whose particles are `seeds` (a particle file's region is
+    /// made of them).
+    fn of(block: &Block, seeds: &[Vec<f64>], dx: f64, dim: usize) -> Self {
+        match block {
             Block::Box { min, max, .. } => Region::Box {
                 min: min.clone(),
                 max: max.clone(),
@@ -57,12 +59,12 @@ impl Region {
             },
             Block::Particles { .. } => {
                 let mut cells: HashMap<Vec<i64>, Vec<Vec<f64>>> = HashMap::new();
-                for x in block.seeds(dx, dim, scene.base())? {
-                    cells.entry(cell_of(&x, dx)).or_default().push(x);
+                for x in seeds {
+                    cells.entry(cell_of(x, dx)).or_default().push(x.clone());
                 }
                 Region::Points { cells, cell: dx }
             }
-        })
+        }
     }
 
     fn contains(&self, x: &[f64]) -> bool {
@@ -123,11 +125,12 @@ pub fn block_seeds(scene: &Scene) -> Result<Vec<Vec<Vec<f64>>>, SceneError> {
     if scene.blocks.len() < 2 {
         return Ok(seeds);
     }
-    let regions = scene
+    let regions: Vec<Region> = scene
         .blocks
         .iter()
-        .map(|b| Region::of(b, dx, dim, scene))
-        .collect::<Result<Vec<_>, _>>()?;
+        .zip(&seeds)
+        .map(|(b, s)| Region::of(b, s, dx, dim))
+        .collect();
     for j in 1..scene.blocks.len() {
         for i in 0..j {
             match scene.blocks[j].overlap() {

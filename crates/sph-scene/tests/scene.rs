@@ -590,3 +590,34 @@ fn coincident_particles_are_refused_with_their_positions() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A particle file's region is half a spacing around each of its points: a box over them
+/// overlaps it, and `Keep` leaves out the box's lattice points near them.
+#[test]
+fn a_particle_file_overlaps_the_blocks_near_its_points() {
+    let dir = std::env::temp_dir().join(format!("sph-scene-file-overlap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("points.csv");
+    // Two points on the box's lattice (dx = 0.05: 0.025 + i 0.05), one far from it.
+    std::fs::write(&file, "x,y\n0.125,0.125\n0.225,0.125\n0.9,0.9\n").unwrap();
+    let blocks = |overlap: &str| {
+        with_block(
+            &format!(
+                "Particles(file: {:?}), Box(min: [0.0, 0.0], max: [0.5, 0.5]{overlap})",
+                file.to_str().unwrap()
+            ),
+            false,
+        )
+    };
+    let e = validate(&parse(&blocks("")).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("blocks[1] = a block that overlaps blocks[0] from [0.125000, 0.125000] to [0.225000, 0.125000]: 2 of its particles lie inside blocks[0] and 2 of blocks[0]'s inside it"),
+        "{e}"
+    );
+    let scene = parse(&blocks(", overlap: Keep")).unwrap();
+    validate(&scene).unwrap();
+    assert_eq!(fluid_state(&scene).len(), 3 + 100 - 2);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
