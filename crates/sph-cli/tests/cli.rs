@@ -273,7 +273,18 @@ fn a_run_writes_frames_probes_and_a_summary() {
             .collect();
         assert_eq!(rows.len(), 3, "{probe}: samples at t = 0, 0.01, 0.02");
         assert!(rows.iter().all(|r| r.iter().all(|x| x.is_finite())));
+        // The steps land on the sampling times (not on the first step past them).
+        for (k, row) in rows.iter().enumerate() {
+            assert!((row[0] - 0.01 * k as f64).abs() < 1e-12, "{probe}: {row:?}");
+        }
     }
+    let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
+    let times: Vec<f64> = pvd
+        .split("timestep=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(times, [0.0, 0.01, 0.02], "frame times");
     let frames = pvd_frames(&out);
     assert_eq!(frames.len(), 3);
     let piece = read_vtu(frames.last().unwrap());

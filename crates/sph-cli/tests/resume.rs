@@ -315,7 +315,7 @@ fn a_truncated_or_corrupt_checkpoint_falls_back_to_the_one_before_it() {
     assert!(
         err.contains("truncated or corrupt")
             && err
-                .contains("resuming from the checkpoint before it, checkpoint.prev.bin (t = 0.040"),
+                .contains("resuming from the checkpoint before it, checkpoint.prev.bin (t = 0.04"),
         "{err}"
     );
     // It ends as the run that was never damaged: frames and the final checkpoint.

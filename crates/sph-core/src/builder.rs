@@ -16,7 +16,7 @@ use crate::particles::{
 };
 use crate::schedule::{PhaseSchedules, SphSet};
 use crate::timestep::{
-    DtLimits, DtStats, StepCap, TimeStepControl, acoustic_limit, choose_dt, force_limit,
+    DtLimits, DtStats, Landing, Landmarks, TimeStepControl, acoustic_limit, choose_dt, force_limit,
 };
 use crate::vector::Vector;
 use crate::{clock::SimClock, simulation::Simulation};
@@ -361,7 +361,8 @@ impl<V: Vector> SimBuilder<V> {
         world.insert_resource(SimClock::default());
         world.insert_resource(DtLimits::default());
         world.insert_resource(DtStats::default());
-        world.insert_resource(StepCap::default());
+        world.insert_resource(Landmarks::default());
+        world.insert_resource(Landing::default());
         world.insert_resource(RunStatus::default());
         world.insert_resource(crate::particles::ComponentSync::default());
         crate::with_kernel!(config.kernel, K => world.insert_resource(Kernel::<K>::new(config.h, V::DIM)));
@@ -657,6 +658,14 @@ impl<V: Vector> SimBuilder<V> {
     /// The motion index of wall solid `shape`, if it moves.
     pub fn wall_motion(&self, shape: usize) -> Option<u16> {
         self.shape_motion.get(shape).copied().flatten()
+    }
+
+    /// Has the steps land on every multiple of `every` seconds (a frame writer's or a probe's
+    /// interval; ignored unless > 0), shortening the step that would pass one, so that samples
+    /// are taken at the times asked for (see [`Landmarks`]).
+    pub fn land_on_multiples_of(&mut self, every: f64) -> &mut Self {
+        self.world.resource_mut::<Landmarks>().add_interval(every);
+        self
     }
 
     /// Sets the seed of every random number a model draws (default 0).

@@ -72,7 +72,7 @@ impl Cadence {
         if self.every <= 0.0 {
             return true;
         }
-        let tol = 1e-9 * self.every;
+        let tol = crate::timestep::Landmarks::TOLERANCE * self.every;
         let k = |t: f64| ((t + tol) / self.every).floor();
         k(clock.time) > k(previous)
     }
@@ -87,7 +87,9 @@ pub fn check_every(every: Option<f64>) -> Result<(), ParamError> {
 
 pub fn cadence<V: Vector>(b: &mut SimBuilder<V>, every: Option<f64>) -> Cadence {
     let default = b.world_mut().resource::<OutputInterval>().0;
-    Cadence::new(every.unwrap_or(default))
+    let every = every.unwrap_or(default);
+    b.land_on_multiples_of(every);
+    Cadence::new(every)
 }
 
 impl PersistResource for ProbeLog {

@@ -8,7 +8,7 @@ use crate::diagnostics::{Divergence, RunStatus};
 use crate::material::MaterialId;
 use crate::particles::{ComponentSync, Particles, gather};
 use crate::schedule::{Phase, PhaseSchedules, SphSet, StageTimes};
-use crate::timestep::StepCap;
+use crate::timestep::{Landing, Landmarks};
 use crate::type_name::short_type_name;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
@@ -235,9 +235,10 @@ impl<V: Vector> Simulation<V> {
             self.run(Phase::Integrate);
         }
         {
+            let landing = self.world.resource::<Landing>().0;
             let mut clock = self.world.resource_mut::<SimClock>();
             clock.previous = Some(clock.time);
-            clock.time += clock.dt;
+            clock.time = landing.unwrap_or(clock.time + clock.dt);
             clock.step += 1;
             clock.stage = 0;
         }
@@ -263,12 +264,11 @@ impl<V: Vector> Simulation<V> {
         self.time() >= t_end * (1.0 - 1e-12)
     }
 
-    /// One step, shortened if needed so as not to pass `t_end`.
+    /// One step, shortened if needed so as to land on `t_end` rather than pass it.
     pub fn step_towards(&mut self, t_end: f64) -> Result<(), Divergence> {
-        let remaining = t_end - self.time();
-        self.world.resource_mut::<StepCap>().0 = Some(remaining);
+        self.world.resource_mut::<Landmarks>().end = Some(t_end);
         let result = self.step();
-        self.world.resource_mut::<StepCap>().0 = None;
+        self.world.resource_mut::<Landmarks>().end = None;
         result
     }
 

@@ -47,9 +47,48 @@ impl DtLimits {
     }
 }
 
-/// The largest step allowed this step (to land exactly on an end time).
+/// The times a step lands on instead of stepping over them: the end time of the run (set for
+/// each step by [`Simulation::step_towards`](crate::simulation::Simulation::step_towards)) and
+/// the multiples of every sampling interval that frame writers and probes registered
+/// ([`SimBuilder::land_on_multiples_of`](crate::builder::SimBuilder::land_on_multiples_of)), so
+/// that a frame asked for every 0.05 s is written at t = 0.05 s, not at the first step past it.
+#[derive(Resource, Debug, Default, Clone)]
+pub struct Landmarks {
+    /// The end time of the run, when stepping towards one.
+    pub end: Option<f64>,
+    /// Sampling intervals (s, each > 0), every multiple of which a step lands on.
+    pub every: Vec<f64>,
+}
+
+impl Landmarks {
+    /// Relative tolerance within which a time counts as on a multiple of an interval (the
+    /// tolerance of [`Cadence::due`](crate::probes::Cadence::due)).
+    pub const TOLERANCE: f64 = 1e-9;
+
+    /// Adds an interval (ignored unless finite and > 0, or when already there).
+    pub fn add_interval(&mut self, every: f64) {
+        if every.is_finite() && every > 0.0 && !self.every.contains(&every) {
+            self.every.push(every);
+        }
+    }
+
+    /// The nearest landmark after `t` that a step `dt` would reach or pass (within the
+    /// tolerance), if any.
+    pub fn reached_by(&self, t: f64, dt: f64) -> Option<f64> {
+        let end = self.end.filter(|&e| e > t && t + dt >= e - 1e-12 * e.abs());
+        let multiples = self.every.iter().filter_map(|&e| {
+            let tol = Self::TOLERANCE * e;
+            let next = (((t + tol) / e).floor() + 1.0) * e;
+            (t + dt >= next - tol).then_some(next)
+        });
+        end.into_iter().chain(multiples).reduce(f64::min)
+    }
+}
+
+/// The landmark the current step lands on exactly (see [`Landmarks`]), when it was shortened
+/// (or stretched by less than the tolerance) to reach it.
 #[derive(Resource, Debug, Default, Clone, Copy)]
-pub struct StepCap(pub Option<f64>);
+pub struct Landing(pub Option<f64>);
 
 /// Statistics of the steps taken.
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -122,7 +161,8 @@ pub fn force_limit<V: Vector>(
 pub fn choose_dt(
     control: Res<TimeStepControl>,
     mut limits: ResMut<DtLimits>,
-    cap: Res<StepCap>,
+    landmarks: Res<Landmarks>,
+    mut landing: ResMut<Landing>,
     mut clock: ResMut<SimClock>,
     mut stats: ResMut<DtStats>,
 ) {
@@ -143,8 +183,9 @@ pub fn choose_dt(
             TimeStepControl::Adaptive { .. } => 1e-4,
         };
     }
-    if let Some(cap) = cap.0 {
-        dt = dt.min(cap);
+    landing.0 = landmarks.reached_by(clock.time, dt);
+    if let Some(target) = landing.0 {
+        dt = target - clock.time;
     }
     limits.0.clear();
     clock.dt = dt;
@@ -152,4 +193,34 @@ pub fn choose_dt(
     stats.max = stats.max.max(dt);
     stats.sum += dt;
     stats.count += 1;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Landmarks;
+
+    /// A step lands on the nearest multiple of any interval, or the end, that it would pass,
+    /// and on one it would miss by less than the tolerance; otherwise it is left alone.
+    #[test]
+    fn a_step_lands_on_the_nearest_landmark_it_would_pass() {
+        let mut marks = Landmarks::default();
+        marks.add_interval(0.05);
+        marks.add_interval(0.02);
+        marks.add_interval(0.0);
+        assert_eq!(marks.every, [0.05, 0.02]);
+        let near = |x: Option<f64>, y: f64| x.is_some_and(|x| (x - y).abs() < 1e-15);
+        assert_eq!(marks.reached_by(0.0, 0.01), None);
+        assert_eq!(marks.reached_by(0.015, 0.01), Some(0.02));
+        assert!(near(marks.reached_by(0.039, 0.5), 0.04));
+        assert_eq!(marks.reached_by(0.045, 0.01), Some(0.05));
+        // On a landmark (up to round-off), the next one is the next multiple.
+        assert!(near(marks.reached_by(0.1 - 1e-15, 0.025), 0.12));
+        assert_eq!(marks.reached_by(0.1 - 1e-15, 0.015), None);
+        assert_eq!(marks.reached_by(0.02, 0.001), None);
+        // Within the tolerance of a multiple: land on it rather than a step just short.
+        assert_eq!(marks.reached_by(0.019, 0.001 - 1e-13), Some(0.02));
+        marks.end = Some(0.03);
+        assert_eq!(marks.reached_by(0.025, 0.1), Some(0.03));
+        assert!(near(marks.reached_by(0.03, 0.1), 0.04));
+    }
 }

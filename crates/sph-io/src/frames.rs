@@ -51,5 +51,6 @@ pub fn frame_output<V: Vector>(
     };
     let every = every.unwrap_or(world.resource::<OutputInterval>().0);
     world.get_resource_or_insert_with(OutputStatus::default);
+    b.land_on_multiples_of(every);
     Ok((dir, every))
 }

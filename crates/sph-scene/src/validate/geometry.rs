@@ -1,127 +1,11 @@
-//! Checks of a parsed scene before anything is built: every value in range, geometry
-//! consistent, every model's parameters valid.
+//! Where the fluid and the walls are: the tank and its periodic axes, the fluid blocks, the
+//! wall solids and their motions, and the work the particles they make will cost.
 
-use crate::error::SceneError;
-use crate::schema::*;
-use sph_models::prelude::*;
+use super::*;
 
-fn finite_vec(field: &str, v: &[f64], dim: usize) -> Result<(), SceneError> {
-    if v.len() != dim || v.iter().any(|x| !x.is_finite()) {
-        return Err(SceneError::invalid(
-            field,
-            format!("{v:?}"),
-            format!("{dim} finite coordinates"),
-        ));
-    }
-    Ok(())
-}
-
-fn positive(field: &str, x: f64) -> Result<(), SceneError> {
-    if !(x.is_finite() && x > 0.0) {
-        return Err(SceneError::invalid(
-            field,
-            x,
-            format!("a finite {field} > 0"),
-        ));
-    }
-    Ok(())
-}
-
-/// `prefix.min` and `prefix.max`: finite points with `max > min` in every coordinate.
-fn ordered_box(prefix: &str, min: &[f64], max: &[f64], dim: usize) -> Result<(), SceneError> {
-    finite_vec(&format!("{prefix}.min"), min, dim)?;
-    finite_vec(&format!("{prefix}.max"), max, dim)?;
-    if (0..dim).any(|a| max[a] <= min[a]) {
-        return Err(SceneError::invalid(
-            format!("{prefix}.max"),
-            format!("{max:?}"),
-            format!("greater than {prefix}.min = {min:?} in every coordinate"),
-        ));
-    }
-    Ok(())
-}
-
-fn model_check(prefix: String, entry: &ModelEntry) -> Result<(), SceneError> {
-    entry.validate().map_err(|e| SceneError::from((prefix, e)))
-}
-
-/// Checks every field of `scene`.
-pub fn validate(scene: &Scene) -> Result<(), SceneError> {
-    let dim = scene.dimension as usize;
-    if dim != 2 && dim != 3 {
-        return Err(SceneError::invalid("dimension", scene.dimension, "2 or 3"));
-    }
-    positive("resolution.dx", scene.resolution.dx)?;
-    let (lo, hi) = H_FACTOR_RANGE;
-    let hf = scene.resolution.h_factor;
-    if !(lo..=hi).contains(&hf) {
-        return Err(SceneError::invalid(
-            "resolution.h_factor",
-            hf,
-            format!("{lo} <= h_factor <= {hi}"),
-        ));
-    }
-    if scene.materials.is_empty() || scene.materials.len() > usize::from(u16::MAX) {
-        return Err(SceneError::invalid(
-            "materials",
-            format!("{} materials", scene.materials.len()),
-            "between 1 and 65535 materials",
-        ));
-    }
-    let laminar = scene
-        .viscosity
-        .as_ref()
-        .is_some_and(|v| v.0.get::<Laminar>().is_some());
-    for (i, m) in scene.materials.iter().enumerate() {
-        let at = |f: &str| format!("materials[{i}].{f}");
-        if let Some(j) = scene.materials[..i].iter().position(|o| o.name == m.name) {
-            return Err(SceneError::invalid(
-                at("name"),
-                format!("{:?}", m.name),
-                format!("a name no other material has (materials[{j}] has it)"),
-            ));
-        }
-        positive(&at("density"), m.density)?;
-        match m.sound_speed {
-            SoundSpeed::Fixed(c) => positive(&at("sound_speed"), c)?,
-            SoundSpeed::SqrtGH(k) => {
-                if !(1.0..=1000.0).contains(&k) {
-                    return Err(SceneError::invalid(
-                        at("sound_speed.SqrtGH"),
-                        k,
-                        "1 <= k <= 1000",
-                    ));
-                }
-                let g = scene.gravity.as_deref().unwrap_or(&[]);
-                if g.iter().all(|x| *x == 0.0) {
-                    return Err(SceneError::invalid(
-                        at("sound_speed"),
-                        format!("SqrtGH({k})"),
-                        "a nonzero `gravity`, or `Fixed(c0)`",
-                    ));
-                }
-            }
-        }
-        if let Some(nu) = m.viscosity {
-            if !(nu.is_finite() && nu >= 0.0) {
-                return Err(SceneError::invalid(
-                    at("viscosity"),
-                    nu,
-                    "a finite kinematic viscosity >= 0 (m^2/s)",
-                ));
-            }
-            if !laminar {
-                return Err(SceneError::invalid(
-                    at("viscosity"),
-                    nu,
-                    "no viscosity here, or `viscosity: Laminar(...)` in the scene: only the Laminar model uses a material's viscosity",
-                ));
-            }
-        }
-    }
-    if let Some(g) = &scene.gravity {
-        finite_vec("gravity", g, dim)?;
-    }
+/// The tank: ordered, and each periodic axis given once, with a period of three kernel
+/// supports at least.
+pub(super) fn tank(scene: &Scene, dim: usize) -> Result<(), SceneError> {
     ordered_box("tank", &scene.tank.min, &scene.tank.max, dim)?;
     let support = scene.kernel.support() * scene.resolution.h_factor * scene.resolution.dx;
     for (k, axis) in scene.tank.periodic.iter().enumerate() {
@@ -153,6 +37,12 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             ));
         }
     }
+    Ok(())
+}
+
+/// Each fluid block: a known material, valid initial conditions and field values, a valid
+/// shape, inside the tank.
+pub(super) fn blocks(scene: &Scene, dim: usize) -> Result<(), SceneError> {
     for (i, block) in scene.blocks.iter().enumerate() {
         let at = |f: &str| format!("blocks[{i}].{f}");
         if let Some(name) = block.material()
@@ -222,6 +112,12 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             }
         }
     }
+    Ok(())
+}
+
+/// Each wall solid: a valid shape, clear of the fluid blocks and within the period of each
+/// periodic axis; each motion valid.
+pub(super) fn walls(scene: &Scene, dim: usize) -> Result<(), SceneError> {
     let fluid: Vec<(Vec<f64>, Vec<f64>)> = scene
         .blocks
         .iter()
@@ -345,6 +241,12 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             model_check(prefix, &motion.0)?;
         }
     }
+    Ok(())
+}
+
+/// The particles the blocks make and the lattice points building the walls visits, within
+/// the limits; at least one fluid particle.
+pub(super) fn budget(scene: &Scene, dim: usize) -> Result<(), SceneError> {
     let estimate: f64 = scene
         .blocks
         .iter()
@@ -394,72 +296,6 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
                 scene.resolution.dx
             ),
         ));
-    }
-    positive("end_time", scene.end_time)?;
-    if scene.limits.max_steps == Some(0) {
-        return Err(SceneError::invalid(
-            "limits.max_steps",
-            "0".to_string(),
-            "at least 1 step".to_string(),
-        ));
-    }
-    positive("output.interval", scene.output.interval)?;
-    if let Some(every) = scene.output.checkpoint {
-        positive("output.checkpoint", every)?;
-    }
-    match scene.time_step {
-        TimeStepControl::Adaptive { safety } => {
-            if !(safety > 0.0 && safety <= 1.0) {
-                return Err(SceneError::invalid(
-                    "time_step.Adaptive.safety",
-                    safety,
-                    "0 < safety <= 1",
-                ));
-            }
-        }
-        TimeStepControl::Fixed { dt } => positive("time_step.Fixed.dt", dt)?,
-    }
-    model_check("density".into(), &scene.density.0)?;
-    model_check("equation_of_state".into(), &scene.equation_of_state.0)?;
-    if let Some(v) = &scene.viscosity {
-        model_check("viscosity".into(), &v.0)?;
-    }
-    for (i, f) in scene.forces.iter().enumerate() {
-        model_check(format!("forces[{i}]"), &f.0)?;
-    }
-    for (i, b) in scene.boundaries.iter().enumerate() {
-        model_check(format!("boundaries[{i}]"), &b.0)?;
-    }
-    model_check("integrator".into(), &scene.integrator.0)?;
-    if let Some(s) = &scene.shifting {
-        model_check("shifting".into(), &s.0)?;
-    }
-    for (i, p) in scene.probes.iter().enumerate() {
-        model_check(format!("probes[{i}]"), &p.0)?;
-        let mut points: Vec<(&str, &Vec<f64>)> = vec![];
-        if let Some(probe) = p.0.get::<PointPressure>() {
-            points.push(("at", &probe.at));
-        }
-        if let Some(probe) = p.0.get::<VelocityLine>() {
-            points.extend([("from", &probe.from), ("to", &probe.to)]);
-        }
-        for (field, at) in points {
-            let inside = at.len() == dim
-                && (0..dim).all(|a| at[a] >= scene.tank.min[a] && at[a] <= scene.tank.max[a]);
-            if !inside {
-                return Err(SceneError::invalid(
-                    format!("probes[{i}].{field}"),
-                    format!("{at:?}"),
-                    format!(
-                        "a point inside the tank, from {:?} to {:?}",
-                        scene.tank.min, scene.tank.max
-                    ),
-                ));
-            }
-        }
-    }
-    for (i, o) in scene.outputs.iter().enumerate() {
-        model_check(format!("outputs[{i}]"), &o.0)?;
     }
     Ok(())
 }
