@@ -406,6 +406,8 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
             .zip(crate::heap::live_bytes())
             .map(|(before, now)| now.saturating_sub(before) as f64 / (nf + nw).max(1) as f64),
         threads: rayon::current_num_threads(),
+        precision: "F64".into(),
+        instruction_set: sph_core::isa::instruction_set().into(),
         peak_memory_bytes: sph_io::summary::peak_memory_bytes(),
         max_density_deviation: compressibility.max_density_deviation,
         max_mach: compressibility.max_mach,
@@ -453,9 +455,12 @@ fn run_loop<V: Vector>(sim: &mut Simulation<V>, drive: &Drive) -> u8 {
         Ok(()) => {
             if !quiet {
                 eprintln!(
-                    "completed: {nf} fluid + {nw} wall particles, {steps} steps to t = {:.4} s in {loop_seconds:.2} s ({:.3e} particle-steps/s); output in {}",
+                    "completed: {nf} fluid + {nw} wall particles, {steps} steps to t = {:.4} s in {loop_seconds:.2} s ({:.3e} particle-steps/s; precision {}, pair loops {}, {} threads); output in {}",
                     sim.time(),
                     summary.particle_steps_per_second,
+                    summary.precision,
+                    summary.instruction_set,
+                    summary.threads,
                     dir.display()
                 );
             }

@@ -224,6 +224,14 @@ fn a_run_writes_frames_probes_and_a_summary() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "completed");
+    // The precision and the instruction set of the pair loops, printed and recorded.
+    let isa = sph_core::isa::instruction_set();
+    assert_eq!(summary["precision"], "F64");
+    assert_eq!(summary["instruction_set"], isa);
+    assert!(
+        err.contains(&format!("precision F64, pair loops {isa}, ")),
+        "{err}"
+    );
     assert_eq!(summary["dimension"], 2);
     assert_eq!(summary["fluid_particles"], 20 * 12);
     assert!(summary["boundary_particles"].as_u64().unwrap() > 0);

@@ -176,19 +176,31 @@ impl<V: Vector, T: FieldTerm<V>> Erased<V> for Typed<T> {
     fn prepare(&mut self, parts: &Particles<V>) {
         self.0.prepare(parts);
     }
-    #[inline]
     fn value(&self, parts: &Particles<V>, a: usize, nbrs: &[Neighbour<V>]) -> Option<AnyValue<V>> {
-        let pairs = self.0.pairs();
+        term_value(&self.0, parts, a, nbrs)
+    }
+}
+
+crate::isa::multiversioned! {
+    /// What term `t` gives particle `a` from its neighbours `nbrs` (`None` when it skips
+    /// `a`), compiled for each instruction set (see [`isa`](crate::isa)).
+    fn term_value<V: Vector, T: FieldTerm<V>>(
+        t: &T,
+        parts: &Particles<V>,
+        a: usize,
+        nbrs: &[Neighbour<V>],
+    ) -> Option<AnyValue<V>> {
+        let pairs = t.pairs();
         if pairs != Pairs::All && !parts.is_fluid(a) {
             return None;
         }
         let mut sum = T::Sum::default();
         for n in nbrs {
             if pairs != Pairs::FluidFluid || parts.is_fluid(n.b) {
-                sum += self.0.pair(parts, a, n);
+                sum += t.pair(parts, a, n);
             }
         }
-        Some(self.0.finish(parts, a, sum).any())
+        Some(t.finish(parts, a, sum).any())
     }
 }
 

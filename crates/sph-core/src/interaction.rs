@@ -426,19 +426,10 @@ impl<V: Vector, T: PairTerm<V>> Sweep<V> for Formula<T> {
         self.0.wall_pairs()
     }
 
-    #[inline(always)]
     fn add(&self, p: &Particles<V>, a: usize, nbrs: &[Neighbour<V>], sum: &mut PairSum<V>) {
-        if !T::Rate::DENSITY && !p.is_fluid(a) {
-            return;
-        }
-        let mut s = T::Rate::ZERO;
-        for n in nbrs {
-            s.add(self.0.pair(p, a, n));
-        }
-        s.add_to(sum);
+        add_all(&self.0, p, a, nbrs, sum);
     }
 
-    #[inline(always)]
     fn add_pairs(
         &self,
         p: &Particles<V>,
@@ -447,13 +438,47 @@ impl<V: Vector, T: PairTerm<V>> Sweep<V> for Formula<T> {
         sum: &mut PairSum<V>,
         reaction: &mut [PairSum<V>],
     ) {
+        add_both_ways(&self.0, p, a, nbrs, (sum, reaction));
+    }
+}
+
+crate::isa::multiversioned! {
+    /// [`Sweep::add`] of term `t`, compiled for each instruction set (see [`isa`](crate::isa)).
+    fn add_all<V: Vector, T: PairTerm<V>>(
+        t: &T,
+        p: &Particles<V>,
+        a: usize,
+        nbrs: &[Neighbour<V>],
+        sum: &mut PairSum<V>,
+    ) {
+        if !T::Rate::DENSITY && !p.is_fluid(a) {
+            return;
+        }
+        let mut s = T::Rate::ZERO;
+        for n in nbrs {
+            s.add(t.pair(p, a, n));
+        }
+        s.add_to(sum);
+    }
+}
+
+crate::isa::multiversioned! {
+    /// [`Sweep::add_pairs`] of term `t`, compiled for each instruction set (see
+    /// [`isa`](crate::isa)).
+    fn add_both_ways<V: Vector, T: PairTerm<V>>(
+        t: &T,
+        p: &Particles<V>,
+        a: usize,
+        nbrs: &[Neighbour<V>],
+        (sum, reaction): (&mut PairSum<V>, &mut [PairSum<V>]),
+    ) {
         let mut s = T::Rate::ZERO;
         let mut done = 0;
         if T::TWO_AT_A_TIME {
             // The shares are added in the neighbours' order, as one at a time.
             for (n, r) in nbrs.chunks_exact(2).zip(reaction.chunks_exact_mut(2)) {
                 let [(to_a0, to_b0), (to_a1, to_b1)] =
-                    self.0.both_x2(p, a, n.try_into().expect("a chunk of two"));
+                    t.both_x2(p, a, n.try_into().expect("a chunk of two"));
                 s.add(to_a0);
                 s.add(to_a1);
                 to_b0.add_to(&mut r[0]);
@@ -462,7 +487,7 @@ impl<V: Vector, T: PairTerm<V>> Sweep<V> for Formula<T> {
             }
         }
         for (n, r) in nbrs[done..].iter().zip(reaction.iter_mut().skip(done)) {
-            let (to_a, to_b) = self.0.both(p, a, n);
+            let (to_a, to_b) = t.both(p, a, n);
             s.add(to_a);
             to_b.add_to(r);
         }
@@ -814,6 +839,105 @@ fn for_each_stripe(colour: usize, stripes: usize, sweep: impl Fn(usize) + Send +
     rayon::join(|| work(true), || work(false));
 }
 
+/// What a sweep of a pass reads, and the rates it adds to.
+struct Pass<'a, V: Vector, K: KernelShape> {
+    grid: &'a NeighbourGrid<V>,
+    p: &'a Particles<V>,
+    list: &'a [Box<dyn Sweep<V>>],
+    kernel: &'a Kernel<K>,
+    /// The velocities `vr` is taken from.
+    vel: &'a [V],
+    /// Whether a term needs the pairs of two walls.
+    wall_pairs: bool,
+    r2max: f64,
+    eta2: f64,
+    rates: &'a SharedRates<V>,
+}
+
+impl<V: Vector, K: KernelShape> Pass<'_, V, K> {
+    /// The index below which the neighbours of `a` are taken: walls see only fluid
+    /// neighbours when no term needs a wall-wall pair.
+    #[inline(always)]
+    fn bmax(&self, a: usize) -> usize {
+        let nf = self.p.n_fluid;
+        if self.wall_pairs || a < nf {
+            usize::MAX
+        } else {
+            nf
+        }
+    }
+}
+
+crate::isa::multiversioned! {
+    /// The particles of stripe `s` visit the pairs they come first in, each pair once,
+    /// adding to both particles (compiled for each instruction set, see
+    /// [`isa`](crate::isa)).
+    ///
+    /// # Safety
+    /// No other stripe within one of `s` is swept at the same time, the grid indexes the
+    /// particles of `pass.p`, and `block.nbrs` has room for every candidate.
+    unsafe fn sweep_stripe<V: Vector, K: KernelShape>(
+        pass: &Pass<'_, V, K>,
+        block: &mut Block<V>,
+        s: usize,
+    ) {
+        let Pass { p, list, kernel, vel, r2max, eta2, .. } = *pass;
+        pass.grid.for_each_forward(s, |a, runs| {
+            let mut count = 0;
+            let ab = (a, pass.bmax(a));
+            // SAFETY: the runs index the grid's particles, which are those of `p.pos`, and
+            // `block.nbrs` has room for every candidate (the caller's guarantees).
+            if ab.1 == usize::MAX {
+                runs.for_each(|run| unsafe {
+                    block.scan_into::<false>(&mut count, &p.pos, ab, run, r2max)
+                });
+            } else {
+                runs.for_each(|run| unsafe {
+                    block.scan_into::<true>(&mut count, &p.pos, ab, run, r2max)
+                });
+            }
+            let nbrs = &mut block.nbrs[..count];
+            let reaction = &mut block.reaction[..count];
+            complete_all::<V, K, true>(nbrs, reaction, kernel, eta2, (vel, vel[a]));
+            let mut sum = PairSum::default();
+            for t in list {
+                t.add_pairs(p, a, nbrs, &mut sum, reaction);
+            }
+            // SAFETY: the grid's indices are below `n`; `a` lies in stripe s and every
+            // neighbour in s or s + 1, which no other sweep adds to now (the caller's
+            // guarantee).
+            unsafe { pass.rates.add_with_reactions(a, sum, nbrs, reaction) }
+        });
+    }
+}
+
+crate::isa::multiversioned! {
+    /// Each particle of `range` sums all its neighbours (compiled for each instruction set,
+    /// see [`isa`](crate::isa)).
+    ///
+    /// # Safety
+    /// No other sweep adds to the particles of `range` at the same time, and `range` lies
+    /// within the particles.
+    unsafe fn sweep_block<V: Vector, K: KernelShape>(
+        pass: &Pass<'_, V, K>,
+        block: &mut Block<V>,
+        range: std::ops::Range<usize>,
+    ) {
+        let Pass { p, list, kernel, vel, r2max, eta2, .. } = *pass;
+        for a in range {
+            let count = block.collect(pass.grid, &p.pos, (a, pass.bmax(a)), r2max);
+            let nbrs = &mut block.nbrs[..count];
+            complete_all::<V, K, false>(nbrs, &mut [], kernel, eta2, (vel, vel[a]));
+            let mut sum = PairSum::default();
+            for t in list {
+                t.add(p, a, nbrs, &mut sum);
+            }
+            // SAFETY: `a` is a particle no other sweep adds to now (the caller's guarantee).
+            unsafe { pass.rates.add_with_reactions(a, sum, &[], &[]) }
+        }
+    }
+}
+
 /// Sums every [`PairTerm`] of pass `PASS` (a [`PairStage`]) over the neighbours of every
 /// particle into the accelerations and density rates.
 ///
@@ -848,11 +972,9 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
     let eta2 = ETA2_PER_H2 * kernel.h() * kernel.h();
     // Walls see only fluid neighbours when no term needs a wall-wall pair.
     let wall_pairs = list.iter().any(|t| t.wall_pairs());
-    let nf = p.n_fluid;
     // The velocities `vr` is taken from: the particles' own, or those a boundary model
     // shows in their place.
     let vel = p.pair_velocity();
-    let bmax = |a: usize| if wall_pairs || a < nf { usize::MAX } else { nf };
     let stripes = grid
         .stripes()
         .filter(|&s| s >= MIN_STRIPES && terms.pair_once);
@@ -885,40 +1007,24 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     };
+    let pass = Pass {
+        grid: &grid,
+        p,
+        list,
+        kernel: &kernel,
+        vel,
+        wall_pairs,
+        r2max,
+        eta2,
+        rates: &rates,
+    };
     if let Some(stripes) = stripes {
         // Stripe s adds only to its own particles and the next stripe's, so stripes of one
         // colour never add to the same particle.
         for colour in 0..2 {
             for_each_stripe(colour, stripes, |s| {
-                let mut block = block_of_worker();
-                let block = &mut *block;
-                grid.for_each_forward(s, |a, runs| {
-                    let mut count = 0;
-                    let ab = (a, bmax(a));
-                    // SAFETY: the runs index the grid's particles, which are those of
-                    // `p.pos` (checked above), and `block.nbrs` has room for every
-                    // candidate (sized above).
-                    if ab.1 == usize::MAX {
-                        runs.for_each(|run| unsafe {
-                            block.scan_into::<false>(&mut count, &p.pos, ab, run, r2max)
-                        });
-                    } else {
-                        runs.for_each(|run| unsafe {
-                            block.scan_into::<true>(&mut count, &p.pos, ab, run, r2max)
-                        });
-                    }
-                    let nbrs = &mut block.nbrs[..count];
-                    let reaction = &mut block.reaction[..count];
-                    complete_all::<V, K, true>(nbrs, reaction, &kernel, eta2, (vel, vel[a]));
-                    let mut sum = PairSum::default();
-                    for t in list {
-                        t.add_pairs(p, a, nbrs, &mut sum, reaction);
-                    }
-                    // SAFETY: the grid's indices are below `n` (checked above); `a`
-                    // lies in stripe s and every neighbour in s or s + 1, and the other
-                    // stripes of this colour are two or more apart.
-                    unsafe { rates.add_with_reactions(a, sum, nbrs, reaction) }
-                });
+                // SAFETY: stripes of one colour run at once, two or more apart.
+                unsafe { sweep_stripe(&pass, &mut block_of_worker(), s) }
             });
         }
     } else {
@@ -926,18 +1032,9 @@ pub fn pair_pass<V: Vector, K: KernelShape, const PASS: usize>(
             .into_par_iter()
             .with_max_len(1)
             .for_each(|k| {
-                let mut block = block_of_worker();
-                for a in k * BLOCK..((k + 1) * BLOCK).min(n) {
-                    let count = block.collect(&grid, &p.pos, (a, bmax(a)), r2max);
-                    let nbrs = &mut block.nbrs[..count];
-                    complete_all::<V, K, false>(nbrs, &mut [], &kernel, eta2, (vel, vel[a]));
-                    let mut sum = PairSum::default();
-                    for t in list {
-                        t.add(p, a, nbrs, &mut sum);
-                    }
-                    // SAFETY: `a < n`, and each block adds only to its own particles.
-                    unsafe { rates.add_with_reactions(a, sum, &[], &[]) }
-                }
+                let range = k * BLOCK..((k + 1) * BLOCK).min(n);
+                // SAFETY: each block of particles is swept once, by one worker.
+                unsafe { sweep_block(&pass, &mut block_of_worker(), range) }
             });
     }
     (parts.acc, parts.drho) = (acc, drho);

@@ -24,6 +24,7 @@ pub mod field_pass;
 pub mod field_sync;
 pub mod forces;
 pub mod interaction;
+pub mod isa;
 pub mod kernel;
 pub mod lanes;
 pub mod material;

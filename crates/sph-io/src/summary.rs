@@ -90,6 +90,11 @@ pub struct Summary {
     pub heap_bytes_per_particle: Option<f64>,
     /// Rayon worker threads.
     pub threads: usize,
+    /// The floating-point precision of the run: `F64` (every quantity in double precision).
+    pub precision: String,
+    /// The instruction set the pair loops ran with (`avx512`, `avx2+fma`, `neon`, `sse2`,
+    /// `portable`; see `sph_core::isa`).
+    pub instruction_set: String,
     /// Largest `|rho/rho0 - 1|` of a fluid particle over the run.
     pub max_density_deviation: f64,
     /// Largest Mach number `|v|/c0` of a fluid particle over the run.
