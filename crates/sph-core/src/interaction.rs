@@ -636,18 +636,19 @@ impl<V: Vector> Block<V> {
     }
 
     /// [`Self::scan`] into a buffer with room for every candidate of `run` after `count`:
-    /// each candidate is written, and kept by advancing the count (no branch). `LIMIT`:
-    /// whether `bmax` can exclude a candidate (it is `usize::MAX` for fluid particles).
+    /// each candidate is written, and kept by advancing the count (no branch). Every
+    /// candidate of `run` is one `a` may pair with (the runs of a wall that sees only fluid
+    /// are cut to the fluid, [`ForwardRuns::for_each_below`](crate::neighbours::ForwardRuns::for_each_below)).
     ///
     /// # Safety
     /// Every index in `run` must be below `pos.len()` (true of the runs of a grid built over
     /// `pos`), and `self.nbrs` must hold at least `*count + run.len()` entries.
     #[inline(always)]
-    unsafe fn scan_into<const LIMIT: bool>(
+    unsafe fn scan_into(
         &mut self,
         count: &mut usize,
         pos: &[V],
-        (a, bmax): (usize, usize),
+        a: usize,
         run: &[u32],
         r2max: f64,
     ) {
@@ -664,12 +665,7 @@ impl<V: Vector> Block<V> {
             // `k < run.len() = nbrs.len()`.
             let n = unsafe { nbrs.get_unchecked_mut(k) };
             (n.b, n.r, n.r2) = (b, r, r2);
-            let keep = if LIMIT {
-                (r2 < r2max) & (b < bmax)
-            } else {
-                r2 < r2max
-            };
-            k += usize::from(keep);
+            k += usize::from(r2 < r2max);
         }
         *count += k;
     }
@@ -884,16 +880,17 @@ crate::isa::multiversioned! {
         let Pass { p, list, kernel, vel, r2max, eta2, .. } = *pass;
         pass.grid.for_each_forward(s, |a, runs| {
             let mut count = 0;
-            let ab = (a, pass.bmax(a));
+            let bmax = pass.bmax(a);
             // SAFETY: the runs index the grid's particles, which are those of `p.pos`, and
             // `block.nbrs` has room for every candidate (the caller's guarantees).
-            if ab.1 == usize::MAX {
+            if bmax == usize::MAX {
                 runs.for_each(|run| unsafe {
-                    block.scan_into::<false>(&mut count, &p.pos, ab, run, r2max)
+                    block.scan_into(&mut count, &p.pos, a, run, r2max)
                 });
             } else {
-                runs.for_each(|run| unsafe {
-                    block.scan_into::<true>(&mut count, &p.pos, ab, run, r2max)
+                // A wall that sees only fluid: the walls around it are not tested.
+                runs.for_each_below(bmax, |run| unsafe {
+                    block.scan_into(&mut count, &p.pos, a, run, r2max)
                 });
             }
             let nbrs = &mut block.nbrs[..count];

@@ -790,6 +790,41 @@ impl<V: Vector> ForwardRuns<'_, V> {
             }
         }
     }
+
+    /// [`Self::for_each`] with only the candidates below `bmax`, in the same order: each cell
+    /// lists its particles in increasing index, so those below `bmax` are a prefix of it, and
+    /// the runs are cut cell by cell. A wall particle, whose neighbours are the fluid
+    /// particles (indices below the fluid count) when no term needs wall-wall pairs, thus
+    /// never tests the walls around it.
+    #[inline(always)]
+    pub fn for_each_below(&self, bmax: usize, mut f: impl FnMut(&[u32])) {
+        let g = self.grid;
+        let c = self.c;
+        let [(x0, x1), (y0, y1), (_, z1)] = g.stencil(c);
+        let mut cells = |first: usize, last: usize, from: usize| {
+            for ci in first..=last {
+                let start = (g.cell_start[ci] as usize).max(from);
+                let cell = &g.sorted[start..g.cell_start[ci + 1] as usize];
+                let below = cell.partition_point(|&b| (b as usize) < bmax);
+                f(&cell[..below]);
+            }
+        };
+        // The rest of the own row, then the later rows of the own plane, then later planes.
+        let own = g.cell_index(c);
+        cells(own, g.cell_index([x1, c[1], c[2]]), self.k + 1);
+        for cy in c[1] + 1..=y1 {
+            cells(
+                g.cell_index([x0, cy, c[2]]),
+                g.cell_index([x1, cy, c[2]]),
+                0,
+            );
+        }
+        for cz in c[2] + 1..=z1 {
+            for cy in y0..=y1 {
+                cells(g.cell_index([x0, cy, cz]), g.cell_index([x1, cy, cz]), 0);
+            }
+        }
+    }
 }
 
 #[cfg(test)]

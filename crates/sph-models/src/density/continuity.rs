@@ -293,21 +293,38 @@ impl<V: Vector> ContinuityParams<V> {
 
 /// The hydrostatic density difference of the Tait equation between two particles,
 /// `rho_ab^H = rho0 ((1 + x)^(1/gamma) - 1)` with `x = rho0 g . r_ab / B` (Fourtakas et al.
-/// 2019, eq. 14), by its third-order Taylor series `rho0 (c1 x + c2 x^2 + c3 x^3)` for
-/// `|x| < 1e-3` (relative error below 1e-9; `x` is of order 1e-4 between neighbours) and by
-/// `powf` otherwise.
+/// 2019, eq. 14), by its binomial series `rho0 sum_k C(1/gamma, k) x^k`: to third order for
+/// `|x| < 1e-3` (relative error below 1e-9; `x` is of order 1e-4 between neighbours at a
+/// sound speed of 20 sqrt(g H)), to order 17 for `|x| < 0.1` (truncation below 1e-17 rho0,
+/// closer to the exact value than `powf(1 + x) - 1`, whose subtraction loses digits; `x`
+/// reaches 1e-2 at 10 sqrt(g H), where `powf` took a third of the 3D dam break's step), and
+/// by `powf` beyond.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hydrostatic {
     rho0: f64,
     e: f64,
     /// `rho0 e`, `rho0 e (e - 1) / 2`, `rho0 e (e - 1) (e - 2) / 6` with `e = 1 / gamma`.
     c: [f64; 3],
+    /// `rho0 C(e, k)` of the odd orders `k = 1, 3, ..., 17` of the long series.
+    odd: [f64; 9],
+    /// `rho0 C(e, k)` of the even orders `k = 2, 4, ..., 16`.
+    even: [f64; 8],
 }
+
+/// Largest `|x|` of the third-order series.
+const SHORT: f64 = 1e-3;
+/// Largest `|x|` of the series of order 17.
+const LONG: f64 = 0.1;
 
 impl Hydrostatic {
     /// The difference for rest density `rho0` and the Tait exponent `gamma`.
     pub fn new(rho0: f64, gamma: f64) -> Self {
         let e = 1.0 / gamma;
+        // rho0 C(e, k) for k = 0..=17.
+        let mut binomial = [rho0; 18];
+        for k in 1..18 {
+            binomial[k] = binomial[k - 1] * (e - (k - 1) as f64) / k as f64;
+        }
         Hydrostatic {
             rho0,
             e,
@@ -316,7 +333,34 @@ impl Hydrostatic {
                 rho0 * e * (e - 1.0) / 2.0,
                 rho0 * e * (e - 1.0) * (e - 2.0) / 6.0,
             ],
+            odd: std::array::from_fn(|i| binomial[2 * i + 1]),
+            even: std::array::from_fn(|i| binomial[2 * i + 2]),
         }
+    }
+
+    /// `(rho^H(x), rho^H(-x))` by the series of order 17 (Horner in `x^2` for its odd and
+    /// even parts), in each lane of `S`.
+    #[inline(always)]
+    fn long<S: Lane>(&self, x: S) -> (S, S) {
+        let x2 = x * x;
+        let horner = |c: &[f64]| {
+            c.iter()
+                .rev()
+                .fold(S::splat(0.0), |p, &c| p * x2 + S::splat(c))
+        };
+        let odd = x * horner(&self.odd);
+        let even = x2 * horner(&self.even);
+        (even + odd, even - odd)
+    }
+
+    /// The third-order series, in each lane of `S`.
+    #[inline(always)]
+    fn short<S: Lane>(&self, x: S) -> (S, S) {
+        let [c1, c2, c3] = self.c.map(S::splat);
+        let x2 = x * x;
+        let odd = x * (c1 + c3 * x2);
+        let even = c2 * x2;
+        (even + odd, even - odd)
     }
 
     /// `rho^H(x)`.
@@ -337,14 +381,25 @@ impl Hydrostatic {
     /// `S`.
     #[inline(always)]
     pub fn pair<S: Lane>(&self, x: S) -> (S, S) {
-        if x.abs().all_below(1e-3) {
-            let [c1, c2, c3] = self.c.map(S::splat);
-            let x2 = x * x;
-            let odd = x * (c1 + c3 * x2);
-            let even = c2 * x2;
-            (even + odd, even - odd)
+        let ax = x.abs();
+        if ax.all_below(SHORT) {
+            self.short(x)
+        } else if ax.all_below(LONG) {
+            // Each lane by the series it takes alone (the same operations lane by lane).
+            let (long, short) = (self.long(x), self.short(x));
+            let pick = |l: S, s: S| {
+                S::from_fn(|i| {
+                    if ax.lane(i) < SHORT {
+                        s.lane(i)
+                    } else {
+                        l.lane(i)
+                    }
+                })
+            };
+            (pick(long.0, short.0), pick(long.1, short.1))
         } else if S::N > 1 {
-            // Lane by lane, each by the series or by `powf` as one alone would be.
+            // Lane by lane, each by a series or by `powf` as one alone would be (rare:
+            // `|x| >= 0.1` takes a gravity or a spacing far from the usual).
             let each = |i: usize| self.pair::<f64>(x.lane(i));
             (S::from_fn(|i| each(i).0), S::from_fn(|i| each(i).1))
         } else {
@@ -441,10 +496,14 @@ mod tests {
     fn the_hydrostatic_series_matches_powf_on_both_sides() {
         let h = Hydrostatic::new(1000.0, 7.0);
         let exact = |x: f64| 1000.0 * ((1.0f64 + x).powf(1.0 / 7.0) - 1.0);
-        for x in [-9e-4, -1e-5, 0.0, 3e-6, 2e-4, 9.9e-4, 0.01, -0.2] {
+        for x in [
+            -9e-4, -1e-5, 0.0, 3e-6, 2e-4, 9.9e-4, 1e-3, -2e-3, 0.01, -0.05, 0.0999, -0.2, 0.5,
+        ] {
             let (ab, ba) = h.pair(x);
-            // 1e-9 relative to rho0 x, and exact at x = 0.
-            let tol = 1e-9 * 1000.0 * x.abs();
+            // 1e-9 relative to rho0 x with the short series (1e-12 with the long one, and
+            // powf beyond), and exact at x = 0.
+            let rel = if x.abs() < 1e-3 { 1e-9 } else { 1e-12 };
+            let tol = rel * 1000.0 * x.abs();
             assert!(
                 (ab - exact(x)).abs() <= tol,
                 "x = {x}: {ab} against {}",
@@ -464,7 +523,7 @@ mod tests {
     fn the_hydrostatic_difference_in_two_lanes_is_that_of_each_lane_alone() {
         use sph_core::lanes::{F64x2, Lane};
         let h = Hydrostatic::new(1000.0, 7.0);
-        let xs = [-9e-4, 0.0, 2e-4, 0.01, -0.2];
+        let xs = [-9e-4, 0.0, 2e-4, 0.01, -0.2, 0.05];
         for &x0 in &xs {
             for &x1 in &xs {
                 let (ab, ba) = h.pair(F64x2::from_fn(|i| [x0, x1][i]));
