@@ -18,10 +18,13 @@ use sph_bench::{dam_break, reference_from};
 use sph_core::simulation::Simulation;
 use std::time::Instant;
 
-/// DualSPHysics 5.4 CPU, 2 OpenMP threads, on this machine kind (shared/PEERS.md).
-const DUALSPHYSICS: f64 = 5.1e5;
-/// The bare plain-Rust f32 loop of shared/PEERS.md, 2 threads.
-const BARE_LOOP: f64 = 1.1e7;
+/// DualSPHysics 5.4 CPU, 2 OpenMP threads, on a quiet machine of this kind
+/// (shared/PEERS.md, 2026-12-21: 1.79e6 and 1.73e6; the 5.1e5 of a loaded machine is
+/// withdrawn).
+const DUALSPHYSICS: f64 = 1.75e6;
+/// The bare plain-Rust f32 loop of shared/PEERS.md built for the CPU
+/// (`shared/yardstick/run.sh`), 2 threads: 1.38e7 and 1.32e7.
+const BARE_LOOP: f64 = 1.35e7;
 /// Rounds of each comparison.
 const ROUNDS: usize = 7;
 

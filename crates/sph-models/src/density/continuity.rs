@@ -269,7 +269,7 @@ impl<V: Vector> ContinuityParams<V> {
         };
         if DIFFUSION > 0 && a < nf {
             let m_a = if SEVERAL { p.material[a] } else { 0 };
-            let k = self.per_material[usize::from(m_a)];
+            let k = &self.per_material[usize::from(m_a)];
             // Masked, not branched, to fluid neighbours of one material.
             let g = (S::splat(2.0 * self.delta * self.h * k.c0)
                 * Neighbour::lanes(n, |n| n.f)
@@ -381,10 +381,19 @@ impl Hydrostatic {
     /// `S`.
     #[inline(always)]
     pub fn pair<S: Lane>(&self, x: S) -> (S, S) {
-        let ax = x.abs();
-        if ax.all_below(SHORT) {
+        if x.abs().all_below(SHORT) {
             self.short(x)
-        } else if ax.all_below(LONG) {
+        } else {
+            self.beyond_short(x)
+        }
+    }
+
+    /// [`Self::pair`] where a lane is beyond the short series: kept out of line, so that the
+    /// usual case (every pair within it) stays a few instructions in the pair loop.
+    #[inline(never)]
+    fn beyond_short<S: Lane>(&self, x: S) -> (S, S) {
+        let ax = x.abs();
+        if ax.all_below(LONG) {
             // Each lane by the series it takes alone (the same operations lane by lane).
             let (long, short) = (self.long(x), self.short(x));
             let pick = |l: S, s: S| {
