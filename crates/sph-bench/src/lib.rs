@@ -13,6 +13,10 @@
 //!   (`tests/bare.rs` checks that it runs the same dam break to single precision).
 //! - [`naive`]: the all-pairs loop of the notes the project started from, `O(N^2)`.
 //! - [`dam_break`]: the framework's simulation of the shipped scene at a chosen resolution.
+//!
+//! The binaries print figures for BENCHMARKS.md: `throughput` (particle-steps per second at
+//! 20,000 and 100,000 particles on 1 and 2 threads, time per step against N) and
+//! `interactions` (time per particle-neighbour interaction, 2D against 3D).
 
 pub mod bare;
 pub mod naive;
@@ -25,6 +29,18 @@ use sph_core::simulation::Simulation;
 use sph_core::timestep::TimeStepControl;
 use sph_models::viscosity::Artificial;
 use std::path::PathBuf;
+
+/// The median of `v` (the mean of the middle two when `v` has an even length), the figure the
+/// benchmark binaries print of their rounds.
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
 
 /// The shipped 2D dam break scene file.
 pub fn dam_break_scene() -> PathBuf {

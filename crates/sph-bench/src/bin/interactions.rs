@@ -12,6 +12,7 @@
 //! figure that must agree is the time of a whole step over its interactions. Each figure is
 //! the median of the rounds; the ratio is the median of the rounds' ratios.
 
+use sph_bench::median;
 use sph_core::neighbours::NeighbourGrid;
 use sph_core::particles::Particles;
 use sph_core::simulation::Simulation;
@@ -99,16 +100,6 @@ impl Case {
     /// Seconds per interaction in round `r`.
     fn per_pair(&self, r: usize) -> f64 {
         self.seconds[r] / self.pairs[r] as f64
-    }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
     }
 }
 

@@ -14,7 +14,7 @@
 
 use glam::DVec2;
 use sph_bench::bare::Bare;
-use sph_bench::{dam_break, reference_from};
+use sph_bench::{dam_break, median, reference_from};
 use sph_core::simulation::Simulation;
 use std::time::Instant;
 
@@ -115,16 +115,6 @@ fn rounds(runs: &mut [Run], steps: &[u64]) {
         for i in order {
             runs[i].time(steps[i]);
         }
-    }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
     }
 }
 
