@@ -242,6 +242,14 @@ fn generalized_walls_show_the_fluid_ghost_velocities_from_a_column_of_their_own(
 /// its ghost nodes left where the floor was built extrapolates the floor's density from
 /// inside the floor itself, and the water settles 0.16 spacings from the surface (its load
 /// 1.027 of the weight).
+///
+/// A `WallPressure` gauge set in the floor rides with it: on a level floor under water at rest
+/// the pressure is the same along the floor, so the gauge reads the load per metre of floor
+/// (measured: 1.0319 rho g H against a load of 1.0202 of the weight with mDBC, 0.9919 against
+/// 0.9931 with dynamic particles, 1.0198 against 1.0080 with generalised walls; on a still
+/// floor 1.012 against 1.000, the 1.2 % of the hydrostatic case's gauges). A gauge left where
+/// the floor was built falls behind it into the floor, out of the kernel's reach of the water:
+/// it reads 0.607 rho g H over the window (measured with mDBC), and the test fails.
 #[test]
 #[cfg_attr(
     debug_assertions,
@@ -255,7 +263,7 @@ fn a_rising_floor_carries_the_weight_of_the_water_on_it() {
     gravity: [0.0, -9.81],
     tank: (min: [0.0, 0.0], max: [0.4, 1.0], open_top: true, periodic: [X]),
     blocks: [Box(min: [0.0, 0.12], max: [0.4, 0.42])],
-    walls: [Plane(point: [0.0, 0.12], normal: [0.0, 1.0], motion: Translating([0.0, 0.1]), name: "floor")],
+    walls: [Plane(point: [0.0, 0.12], normal: [0.0, 1.0], MOTION name: "floor")],
     density: Continuity(diffusion: Fourtakas(delta: 0.1)),
     equation_of_state: Tait(gamma: 7.0),
     viscosity: Artificial(alpha: 0.02),
@@ -263,13 +271,26 @@ fn a_rising_floor_carries_the_weight_of_the_water_on_it() {
     integrator: Symplectic,
     end_time: 0.6,
     output: (interval: 0.01),
-    probes: [WallForce(name: "floor", wall: "floor")],
+    probes: [
+        WallForce(name: "floor", wall: "floor"),
+        WallPressure(name: "gauge", at: [0.2, 0.12], normal: [0.0, 1.0]),
+    ],
     outputs: [],
 )"#;
-    let (rising, weight) = (0.1, 1000.0 * 9.81 * 0.3 * 0.4);
+    const RISING_SPEED: f64 = 0.1;
+    let weight = 1000.0 * 9.81 * 0.3 * 0.4;
     let registry = sph_tests::registry();
-    for boundary in ["Mdbc()", "DynamicParticles()", "GeneralizedWall()"] {
-        let text = RISING.replace("BOUNDARY", boundary);
+    // Load / weight, gauge / (rho g H), lowest water above the floor's surface (spacings),
+    // largest speed relative to the floor, with the floor rising at `rising`.
+    let run = |boundary: &str, rising: f64| {
+        let motion = if rising > 0.0 {
+            format!("motion: Translating([0.0, {rising}]),")
+        } else {
+            String::new()
+        };
+        let text = RISING
+            .replace("BOUNDARY", boundary)
+            .replace("MOTION", &motion);
         let scene = sph_scene::parse_str(&text, std::path::Path::new("rising.ron"), &registry)
             .unwrap_or_else(|e| panic!("{e}"));
         let mut sim = sph_scene::build_dim::<DVec2>(&scene, &Default::default())
@@ -277,9 +298,13 @@ fn a_rising_floor_carries_the_weight_of_the_water_on_it() {
         sim.run_until(scene.end_time, |_| {})
             .unwrap_or_else(|e| panic!("{boundary}: {e}"));
         let log = sim.world().resource::<sph_core::probes::ProbeLog>();
-        let rows = sph_validate::support::series(log, "floor");
-        let late: Vec<f64> = rows.iter().filter(|r| r[0] >= 0.3).map(|r| r[2]).collect();
-        let load = -late.iter().sum::<f64>() / late.len() as f64;
+        let late_mean = |name: &str, k: usize| {
+            let rows = sph_validate::support::series(log, name);
+            let late: Vec<f64> = rows.iter().filter(|r| r[0] >= 0.3).map(|r| r[k]).collect();
+            late.iter().sum::<f64>() / late.len() as f64
+        };
+        let load = -late_mean("floor", 2) / weight;
+        let pressure = late_mean("gauge", 1) / (1000.0 * 9.81 * 0.3);
         let parts = sim.world().resource::<Particles<DVec2>>();
         let surface = 0.12 + rising * scene.end_time;
         let lowest = parts.pos[..parts.n_fluid]
@@ -290,20 +315,27 @@ fn a_rising_floor_carries_the_weight_of_the_water_on_it() {
             .iter()
             .map(|v| (*v - DVec2::new(0.0, rising)).length())
             .fold(0.0, f64::max);
+        (load, pressure, (lowest - surface) / 0.02, speed)
+    };
+    for boundary in ["Mdbc()", "DynamicParticles()", "GeneralizedWall()"] {
+        let (load, pressure, lowest, speed) = run(boundary, RISING_SPEED);
         println!(
-            "{boundary}: load on the floor over t in [0.3, 0.6] s / weight = {:.4}; lowest \
-             water {:.4} dx above the floor; largest speed relative to it {speed:.4} m/s",
-            load / weight,
-            (lowest - surface) / 0.02
+            "{boundary}: load on the floor over t in [0.3, 0.6] s / weight = {load:.4}; \
+             pressure at the gauge set in it / rho g H = {pressure:.4}; lowest water \
+             {lowest:.4} dx above the floor; largest speed relative to it {speed:.4} m/s"
         );
         assert!(
-            (load / weight - 1.0).abs() < 0.03,
-            "{boundary}: the floor carries {load} N/m of {weight}"
+            (load - 1.0).abs() < 0.03,
+            "{boundary}: the floor carries {load} of the water's weight"
         );
         assert!(
-            lowest > surface + 0.4 * 0.02,
-            "{boundary}: water at y = {lowest}, within 0.4 spacings of the floor's surface at \
-             {surface}"
+            (pressure / load - 1.0).abs() < 0.02,
+            "{boundary}: the gauge in the floor reads {pressure} rho g H, the load on the \
+             floor is {load} of the weight"
+        );
+        assert!(
+            lowest > 0.4,
+            "{boundary}: water within {lowest} spacings of the floor's surface"
         );
     }
 }

@@ -13,6 +13,12 @@
 //! and 0 (gauge pressure: air) when no fluid particle is within the kernel support. With a
 //! `diameter`, the reading is the mean over the gauge's face (a disc in 3D, a segment in 2D)
 //! sampled every quarter spacing, as a transducer averages over its membrane.
+//!
+//! A gauge on a face of a moving solid (one with a `motion`) moves with it: at a sampling time
+//! `t` its points are where they were put plus the solid's displacement `d(t)` (the motions
+//! are translations). The hydrostatic carry then uses `g` alone, the wall's acceleration
+//! neglected as the generalised walls neglect it (it changes the reading by
+//! `rho |a_w| |x_s - x_f|`, `|x_s - x_f| < 2h`).
 
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -20,6 +26,7 @@ use sph_core::builder::{Gravity, SimBuilder, WallShape};
 use sph_core::clock::SimClock;
 use sph_core::kernel::{Kernel, KernelShape};
 use sph_core::model::{BuildError, Model, ParamError, Slot};
+use sph_core::motion::WallMotions;
 use sph_core::neighbours::NeighbourGrid;
 use sph_core::particles::Particles;
 use sph_core::probes::{
@@ -54,6 +61,8 @@ struct Transducer<V: Vector> {
     /// The points it averages over, on the face.
     points: Vec<V>,
     normal: V,
+    /// The motion of the solid the gauge is set in, if it moves.
+    motion: Option<u16>,
     series: usize,
     cadence: Cadence,
 }
@@ -65,12 +74,13 @@ pub struct WallPressures<V: Vector> {
     grid: Option<NeighbourGrid<V>>,
 }
 
-/// A plane wall face: a point of it, its normal towards the fluid, and the box its points
-/// lie in (`None`: unbounded).
+/// A plane wall face: a point of it, its normal towards the fluid, the box its points lie in
+/// (`None`: unbounded), and the wall solid it belongs to (`None`: the tank).
 struct Face<V: Vector> {
     point: V,
     normal: V,
     bounds: Option<(V, V)>,
+    solid: Option<usize>,
 }
 
 /// The faces of the tank and of the wall solids that face the fluid.
@@ -88,17 +98,20 @@ fn faces<V: Vector>(b: &SimBuilder<V>) -> Vec<Face<V>> {
                 point: tank.min,
                 normal: unit(axis, 1.0),
                 bounds,
+                solid: None,
             });
             if !(tank.open_top && axis == V::DIM - 1) {
                 out.push(Face {
                     point: tank.max,
                     normal: unit(axis, -1.0),
                     bounds,
+                    solid: None,
                 });
             }
         }
     }
-    for shape in &b.config().walls {
+    for (i, shape) in b.config().walls.iter().enumerate() {
+        let solid = Some(i);
         match shape {
             WallShape::Box { min, max } => {
                 for axis in 0..V::DIM {
@@ -107,11 +120,13 @@ fn faces<V: Vector>(b: &SimBuilder<V>) -> Vec<Face<V>> {
                         point: *min,
                         normal: unit(axis, -1.0),
                         bounds,
+                        solid,
                     });
                     out.push(Face {
                         point: *max,
                         normal: unit(axis, 1.0),
                         bounds,
+                        solid,
                     });
                 }
             }
@@ -119,6 +134,7 @@ fn faces<V: Vector>(b: &SimBuilder<V>) -> Vec<Face<V>> {
                 point: *point,
                 normal: *normal,
                 bounds: None,
+                solid,
             }),
             WallShape::Points(_) => {}
         }
@@ -134,14 +150,14 @@ impl WallPressure {
         }
     }
 
-    /// `at` moved onto the nearest face that faces the fluid along `normal`, and the face's
-    /// unit normal.
-    fn on_face<V: Vector>(&self, b: &SimBuilder<V>) -> Result<(V, V), BuildError> {
+    /// `at` moved onto the nearest face that faces the fluid along `normal`, the face's unit
+    /// normal, and the wall solid the face belongs to (`None`: the tank).
+    fn on_face<V: Vector>(&self, b: &SimBuilder<V>) -> Result<(V, V, Option<usize>), BuildError> {
         let at = V::from_slice(&self.at);
         let n = V::from_slice(&self.normal);
         let n = n * (1.0 / n.length());
         let reach = 2.0 * b.config().dx;
-        let mut best: Option<(f64, V, V)> = None;
+        let mut best: Option<(f64, V, V, Option<usize>)> = None;
         for face in faces(b) {
             if face.normal.dot(n) < 0.999 {
                 continue;
@@ -151,11 +167,11 @@ impl WallPressure {
             let inside = face.bounds.is_none_or(|(lo, hi)| {
                 (0..V::DIM).all(|a| x.get(a) >= lo.get(a) - reach && x.get(a) <= hi.get(a) + reach)
             });
-            if inside && d.abs() <= reach && best.is_none_or(|(e, _, _)| d.abs() < e) {
-                best = Some((d.abs(), x, face.normal));
+            if inside && d.abs() <= reach && best.is_none_or(|(e, ..)| d.abs() < e) {
+                best = Some((d.abs(), x, face.normal, face.solid));
             }
         }
-        best.map(|(_, x, n)| (x, n)).ok_or_else(|| {
+        best.map(|(_, x, n, solid)| (x, n, solid)).ok_or_else(|| {
             self.unsupported(format!(
                 "no wall face facing the fluid along `normal` {:?} lies within two spacings ({reach} m) of `at` {:?}; faces are those of the tank, of Box walls and of Plane walls",
                 self.normal, self.at
@@ -229,7 +245,7 @@ impl Model for WallPressure {
                 V::DIM
             )));
         }
-        let (x, normal) = self.on_face(b)?;
+        let (x, normal, solid) = self.on_face(b)?;
         let points = match self.diameter {
             Some(d) => membrane(x, normal, d / 2.0, b.config().dx / 4.0),
             None => vec![x],
@@ -239,6 +255,7 @@ impl Model for WallPressure {
         let transducer = Transducer {
             points,
             normal,
+            motion: solid.and_then(|s| b.wall_motion(s)),
             series,
             cadence,
         };
@@ -282,7 +299,7 @@ pub fn sample_wall_pressure<V: Vector, K: KernelShape>(
     shared: Res<NeighbourGrid<V>>,
     kernel: Res<Kernel<K>>,
     gravity: Res<Gravity<V>>,
-    clock: Res<SimClock>,
+    (clock, motions): (Res<SimClock>, Option<Res<WallMotions<V>>>),
     mut all: ResMut<WallPressures<V>>,
     mut log: ResMut<ProbeLog>,
 ) {
@@ -293,10 +310,15 @@ pub fn sample_wall_pressure<V: Vector, K: KernelShape>(
             continue;
         }
         let grid = current_grid(grid, &mut built, &shared, &parts.pos);
+        // Where the solid the gauge is set in has moved it to.
+        let shift = match (t.motion, &motions) {
+            (Some(m), Some(motions)) => motions.0[usize::from(m)].displacement(clock.time),
+            _ => V::ZERO,
+        };
         let sum: f64 = t
             .points
             .iter()
-            .map(|&x| face_pressure(&parts, grid, &kernel, gravity.0, (x, t.normal)))
+            .map(|&x| face_pressure(&parts, grid, &kernel, gravity.0, (x + shift, t.normal)))
             .sum();
         let p = sum / t.points.len() as f64;
         log.series[t.series].rows.push(vec![clock.time, p]);
