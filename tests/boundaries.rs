@@ -5,6 +5,7 @@
 
 use glam::DVec2;
 use sph_models::prelude::*;
+use std::path::Path;
 
 const SCENE: &str = r#"(
     dimension: 2,
@@ -233,6 +234,29 @@ fn generalized_walls_show_the_fluid_ghost_velocities_from_a_column_of_their_own(
     );
 }
 
+/// The floor tests' scene: `WALL`, `BOUNDARY`, `MOTION` and `PROBES` to fill in.
+const FLOOR_SCENE: &str = r#"(
+    dimension: 2,
+    resolution: (dx: 0.02),
+    materials: [(name: "water", density: 1000.0, sound_speed: SqrtGH(20.0))],
+    gravity: [0.0, -9.81],
+    tank: (min: [0.0, 0.0], max: [0.4, 1.0], open_top: true, periodic: [X]),
+    blocks: [Box(min: [0.0, 0.12], max: [0.4, 0.42])],
+    walls: [WALL],
+    density: Continuity(diffusion: Fourtakas(delta: 0.1)),
+    equation_of_state: Tait(gamma: 7.0),
+    viscosity: Artificial(alpha: 0.02),
+    boundaries: [BOUNDARY],
+    integrator: Symplectic,
+    end_time: 0.6,
+    output: (interval: 0.01),
+    probes: [WallForce(name: "floor", wall: "floor"), PROBES],
+    outputs: [],
+)"#;
+
+/// The floor's speed in [`a_rising_floor_carries_the_weight_of_the_water_on_it`].
+const RISING_SPEED: f64 = 0.1;
+
 /// Water 0.3 m deep on a floor (a `Plane` solid) that rises at a constant 0.1 m/s, in a
 /// channel periodic along x: once the start's pressure wave has settled, the water rides the
 /// floor at rest relative to it, so the floor carries its weight, `rho0 g H` per metre of
@@ -256,69 +280,16 @@ fn generalized_walls_show_the_fluid_ghost_velocities_from_a_column_of_their_own(
     ignore = "runs 0.6 s of flow: seconds in release mode, minutes in debug"
 )]
 fn a_rising_floor_carries_the_weight_of_the_water_on_it() {
-    const RISING: &str = r#"(
-    dimension: 2,
-    resolution: (dx: 0.02),
-    materials: [(name: "water", density: 1000.0, sound_speed: SqrtGH(20.0))],
-    gravity: [0.0, -9.81],
-    tank: (min: [0.0, 0.0], max: [0.4, 1.0], open_top: true, periodic: [X]),
-    blocks: [Box(min: [0.0, 0.12], max: [0.4, 0.42])],
-    walls: [Plane(point: [0.0, 0.12], normal: [0.0, 1.0], MOTION name: "floor")],
-    density: Continuity(diffusion: Fourtakas(delta: 0.1)),
-    equation_of_state: Tait(gamma: 7.0),
-    viscosity: Artificial(alpha: 0.02),
-    boundaries: [BOUNDARY],
-    integrator: Symplectic,
-    end_time: 0.6,
-    output: (interval: 0.01),
-    probes: [
-        WallForce(name: "floor", wall: "floor"),
-        WallPressure(name: "gauge", at: [0.2, 0.12], normal: [0.0, 1.0]),
-    ],
-    outputs: [],
-)"#;
-    const RISING_SPEED: f64 = 0.1;
-    let weight = 1000.0 * 9.81 * 0.3 * 0.4;
-    let registry = sph_tests::registry();
-    // Load / weight, gauge / (rho g H), lowest water above the floor's surface (spacings),
-    // largest speed relative to the floor, with the floor rising at `rising`.
-    let run = |boundary: &str, rising: f64| {
-        let motion = if rising > 0.0 {
-            format!("motion: Translating([0.0, {rising}]),")
-        } else {
-            String::new()
-        };
-        let text = RISING
-            .replace("BOUNDARY", boundary)
-            .replace("MOTION", &motion);
-        let scene = sph_scene::parse_str(&text, std::path::Path::new("rising.ron"), &registry)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let mut sim = sph_scene::build_dim::<DVec2>(&scene, &Default::default())
-            .unwrap_or_else(|e| panic!("{boundary}: {e}"));
-        sim.run_until(scene.end_time, |_| {})
-            .unwrap_or_else(|e| panic!("{boundary}: {e}"));
-        let log = sim.world().resource::<sph_core::probes::ProbeLog>();
-        let late_mean = |name: &str, k: usize| {
-            let rows = sph_validate::support::series(log, name);
-            let late: Vec<f64> = rows.iter().filter(|r| r[0] >= 0.3).map(|r| r[k]).collect();
-            late.iter().sum::<f64>() / late.len() as f64
-        };
-        let load = -late_mean("floor", 2) / weight;
-        let pressure = late_mean("gauge", 1) / (1000.0 * 9.81 * 0.3);
-        let parts = sim.world().resource::<Particles<DVec2>>();
-        let surface = 0.12 + rising * scene.end_time;
-        let lowest = parts.pos[..parts.n_fluid]
-            .iter()
-            .map(|x| x.y)
-            .fold(f64::INFINITY, f64::min);
-        let speed = parts.vel[..parts.n_fluid]
-            .iter()
-            .map(|v| (*v - DVec2::new(0.0, rising)).length())
-            .fold(0.0, f64::max);
-        (load, pressure, (lowest - surface) / 0.02, speed)
-    };
+    let plane = r#"Plane(point: [0.0, 0.12], normal: [0.0, 1.0], MOTION name: "floor")"#;
     for boundary in ["Mdbc()", "DynamicParticles()", "GeneralizedWall()"] {
-        let (load, pressure, lowest, speed) = run(boundary, RISING_SPEED);
+        let Floor {
+            load,
+            pressure,
+            lowest,
+            speed,
+            ..
+        } = rising_floor(boundary, plane, RISING_SPEED, Path::new("rising.ron"));
+        let pressure = pressure.expect("a gauge on the plane");
         println!(
             "{boundary}: load on the floor over t in [0.3, 0.6] s / weight = {load:.4}; \
              pressure at the gauge set in it / rho g H = {pressure:.4}; lowest water \
@@ -338,4 +309,155 @@ fn a_rising_floor_carries_the_weight_of_the_water_on_it() {
             "{boundary}: water within {lowest} spacings of the floor's surface"
         );
     }
+}
+
+/// The floor of [`a_rising_floor_carries_the_weight_of_the_water_on_it`] given as a
+/// `Particles` wall: three layers of points below y = 0.12 m, each with its vector to its
+/// ghost node (`nx`, `ny`: twice the distance to the surface, upwards), as DualSPHysics'
+/// mDBC takes boundary normals. With mDBC the floor, still or rising, carries the water's
+/// weight (within 1 % still, 3 % rising, as the plane), and holds the water half a spacing
+/// off its surface; on the still floor each layer of particles takes the hydrostatic
+/// pressure at its depth (within 3 %: measured 1.016 in each, the 1.2 to 1.6 % of the
+/// hydrostatic case). With the ghost nodes put on the particles themselves the load and the
+/// stand-off hardly change (0.9994, 0.4946 spacings) but the deepest layer, out of the
+/// water's reach, reads nothing. Without the vectors mDBC refuses the wall and says what it
+/// needs.
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "runs 0.6 s of flow: seconds in release mode, minutes in debug"
+)]
+fn a_floor_of_particles_with_their_ghost_vectors_carries_the_weight_with_mdbc() {
+    let dir = std::env::temp_dir().join(format!("sph-points-floor-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut csv = String::from("x,y,nx,ny\n");
+    for i in 0..20 {
+        for k in 0..3 {
+            let (x, depth) = ((i as f64 + 0.5) * 0.02, (k as f64 + 0.5) * 0.02);
+            csv += &format!("{x},{},0,{}\n", 0.12 - depth, 2.0 * depth);
+        }
+    }
+    std::fs::write(dir.join("floor.csv"), csv).unwrap();
+    std::fs::write(dir.join("bare.csv"), "0.01,0.11\n0.03,0.11\n").unwrap();
+    let path = dir.join("floor.ron");
+    let points = r#"Particles(file: "floor.csv", MOTION name: "floor")"#;
+    for rising in [0.0, RISING_SPEED] {
+        let Floor {
+            load,
+            lowest,
+            speed,
+            layers,
+            ..
+        } = rising_floor("Mdbc()", points, rising, &path);
+        println!(
+            "mDBC, a floor of particles rising at {rising} m/s: load over t in [0.3, 0.6] s / \
+             weight = {load:.4}; lowest water {lowest:.4} dx above the floor; largest speed \
+             relative to it {speed:.4} m/s; its layers' pressure over hydrostatic at 0.6 s \
+             {layers:.4?}"
+        );
+        let tolerance = if rising > 0.0 { 0.03 } else { 0.01 };
+        assert!(
+            (load - 1.0).abs() < tolerance,
+            "rising at {rising}: the floor carries {load} of the water's weight"
+        );
+        assert!(lowest > 0.4, "water within {lowest} spacings of the floor");
+        if rising == 0.0 {
+            // Each layer takes the pressure of the water mirrored above it: the deepest,
+            // 2.5 spacings down, has no water within the kernel's reach of itself.
+            for (k, l) in layers.iter().enumerate() {
+                assert!((l - 1.0).abs() < 0.03, "layer {k}: {l} of hydrostatic");
+            }
+        }
+    }
+    let bare = FLOOR_SCENE
+        .replace("WALL", r#"Particles(file: "bare.csv")"#)
+        .replace("BOUNDARY", "Mdbc()")
+        .replace(r#"WallForce(name: "floor", wall: "floor"), PROBES"#, "");
+    let mut scene = sph_scene::parse_str(&bare, &path, &sph_tests::registry()).unwrap();
+    scene.base_dir = Some(dir.clone());
+    let e = sph_scene::build_dim::<DVec2>(&scene, &Default::default())
+        .err()
+        .expect("mDBC refuses a Particles wall without ghost vectors")
+        .to_string();
+    assert!(e.contains("walls.0") && e.contains("`nx`, `ny`"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// 0.3 m of water on the floor `wall` (whose text has `MOTION` where the motion goes) in a
+/// channel periodic along x, the floor rising at `rising`, the scene read as the file
+/// `path`: the load on the floor over the water's weight and the gauge at (0.2, 0.12) over
+/// `rho0 g H` (a `Plane` floor only), both averaged over t in [0.3, 0.6] s, then at 0.6 s
+/// the lowest water above the floor's surface in spacings and the largest speed relative to
+/// the floor.
+fn rising_floor(boundary: &str, wall: &str, rising: f64, path: &Path) -> Floor {
+    let weight = 1000.0 * 9.81 * 0.3 * 0.4;
+    let motion = if rising > 0.0 {
+        format!("motion: Translating([0.0, {rising}]),")
+    } else {
+        String::new()
+    };
+    let plane = wall.starts_with("Plane");
+    let gauge = r#"WallPressure(name: "gauge", at: [0.2, 0.12], normal: [0.0, 1.0])"#;
+    let text = FLOOR_SCENE
+        .replace("WALL", wall)
+        .replace("BOUNDARY", boundary)
+        .replace("MOTION", &motion)
+        .replace("PROBES", if plane { gauge } else { "" });
+    let mut scene =
+        sph_scene::parse_str(&text, path, &sph_tests::registry()).unwrap_or_else(|e| panic!("{e}"));
+    scene.base_dir = path.parent().map(Path::to_path_buf);
+    let mut sim = sph_scene::build_dim::<DVec2>(&scene, &Default::default())
+        .unwrap_or_else(|e| panic!("{boundary}: {e}"));
+    sim.run_until(scene.end_time, |_| {})
+        .unwrap_or_else(|e| panic!("{boundary}: {e}"));
+    let log = sim.world().resource::<sph_core::probes::ProbeLog>();
+    let late_mean = |name: &str, k: usize| {
+        let rows = sph_validate::support::series(log, name);
+        let late: Vec<f64> = rows.iter().filter(|r| r[0] >= 0.3).map(|r| r[k]).collect();
+        late.iter().sum::<f64>() / late.len() as f64
+    };
+    let load = -late_mean("floor", 2) / weight;
+    let pressure = plane.then(|| late_mean("gauge", 1) / (1000.0 * 9.81 * 0.3));
+    let parts = sim.world().resource::<Particles<DVec2>>();
+    let surface = 0.12 + rising * scene.end_time;
+    let lowest = parts.pos[..parts.n_fluid]
+        .iter()
+        .map(|x| x.y)
+        .fold(f64::INFINITY, f64::min);
+    let speed = parts.vel[..parts.n_fluid]
+        .iter()
+        .map(|v| (*v - DVec2::new(0.0, rising)).length())
+        .fold(0.0, f64::max);
+    // Each layer's pressure over the hydrostatic pressure at its depth below the water's
+    // surface, 0.3 m above the floor's.
+    let mut layers = [0.0; 3];
+    for w in parts.n_fluid..parts.len() {
+        let depth = surface - parts.pos[w].y;
+        if depth > 0.0 {
+            let k = ((depth / 0.02).floor() as usize).min(2);
+            layers[k] += parts.p[w] / (1000.0 * 9.81 * (0.3 + depth)) / 20.0;
+        }
+    }
+    Floor {
+        load,
+        pressure,
+        lowest: (lowest - surface) / 0.02,
+        speed,
+        layers,
+    }
+}
+
+/// What [`rising_floor`] measures.
+struct Floor {
+    /// The load on the floor over the water's weight.
+    load: f64,
+    /// The gauge in the floor over `rho0 g H`.
+    pressure: Option<f64>,
+    /// The lowest water above the floor's surface, in spacings.
+    lowest: f64,
+    /// The largest speed relative to the floor.
+    speed: f64,
+    /// The mean pressure of each layer of the floor's particles (from its surface down) over
+    /// the hydrostatic pressure at its depth.
+    layers: [f64; 3],
 }

@@ -72,7 +72,14 @@ pub enum WallShape<V: Vector> {
         normal: V,
     },
     /// Wall particles at these positions.
-    Points(Vec<V>),
+    Points {
+        /// The positions.
+        points: Vec<V>,
+        /// For each point, where the file gives it, the vector from the point to its mirror
+        /// image through the wall's surface (its ghost node, as DualSPHysics' boundary
+        /// normals): twice the distance to the surface along the normal into the fluid.
+        ghosts: Option<Vec<V>>,
+    },
 }
 
 /// Everything fixed before models are built.

@@ -67,8 +67,12 @@ fn wall_shapes<V: Vector>(scene: &Scene) -> Result<Vec<WallShape<V>>, SceneError
                 }
                 WallSolid::Particles { file, .. } => {
                     let path = scene.base().join(file);
-                    let pts = crate::geometry::read_particle_file(&path, dim)?;
-                    WallShape::Points(pts.iter().map(|p| V::from_slice(p)).collect())
+                    let (pts, normals) = crate::geometry::read_points_with_normals(&path, dim)?;
+                    let vectors = |v: &[Vec<f64>]| v.iter().map(|p| V::from_slice(p)).collect();
+                    WallShape::Points {
+                        points: vectors(&pts),
+                        ghosts: normals.as_deref().map(vectors),
+                    }
                 }
             })
         })

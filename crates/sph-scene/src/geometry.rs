@@ -165,6 +165,24 @@ fn resolve(base: &Path, file: &str) -> PathBuf {
 /// (`.ply`, ASCII or binary: the `x`, `y` (and `z`) properties of its `vertex` element) or
 /// else CSV lines `x,y(,z)`, where a non-numeric first line is a header.
 pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, SceneError> {
+    Ok(read_points(path, dim)?.0)
+}
+
+/// [`read_particle_file`] with each point's `nx`, `ny` (, `nz`), where the file has them:
+/// the properties of a PLY file's vertices, or the columns of a CSV file whose header names
+/// them (its positions then in the columns it names `x`, `y` (, `z`)). A wall model reads
+/// them as it documents (mDBC: the vector from each wall particle to its ghost node).
+pub fn read_points_with_normals(
+    path: &Path,
+    dim: usize,
+) -> Result<Points, SceneError> {
+    read_points(path, dim)
+}
+
+/// The positions of a particle file, and their normals where the file has them.
+pub type Points = (Vec<Vec<f64>>, Option<Vec<Vec<f64>>>);
+
+fn read_points(path: &Path, dim: usize) -> Result<Points, SceneError> {
     let field = format!("particle file {}", path.display());
     let is_ply = path
         .extension()
@@ -189,7 +207,7 @@ pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, Scen
     } else {
         read_csv(path, dim, &field)?
     };
-    if out.is_empty() {
+    if out.0.is_empty() {
         return Err(SceneError::invalid(
             &field,
             "no particles",
@@ -199,7 +217,7 @@ pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, Scen
     Ok(out)
 }
 
-fn read_ply(path: &Path, dim: usize, field: &str) -> Result<Vec<Vec<f64>>, SceneError> {
+fn read_ply(path: &Path, dim: usize, field: &str) -> Result<Points, SceneError> {
     use ply_rs_bw::parser::Parser;
     use ply_rs_bw::ply::{DefaultElement, Property};
     let mut file = std::fs::File::open(path).map_err(|e| {
@@ -208,7 +226,6 @@ fn read_ply(path: &Path, dim: usize, field: &str) -> Result<Vec<Vec<f64>>, Scene
     let ply = Parser::<DefaultElement>::new()
         .read_ply(&mut file)
         .map_err(|e| SceneError::invalid(field, "not a valid PLY file", format!("PLY ({e})")))?;
-    let axes = ["x", "y", "z"];
     let Some(vertices) = ply.payload.get("vertex") else {
         return Err(SceneError::invalid(
             field,
@@ -216,55 +233,91 @@ fn read_ply(path: &Path, dim: usize, field: &str) -> Result<Vec<Vec<f64>>, Scene
             "a PLY file with a `vertex` element",
         ));
     };
-    vertices
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            (0..dim)
-                .map(|a| {
-                    let x = match v.get(axes[a]) {
-                        Some(Property::Float(x)) => f64::from(*x),
-                        Some(Property::Double(x)) => *x,
-                        _ => f64::NAN,
-                    };
-                    if x.is_finite() {
-                        Ok(x)
-                    } else {
-                        Err(SceneError::invalid(
-                            format!("{field}, vertex {i}"),
-                            format!("{:?}", v.get(axes[a])),
-                            format!("a finite float or double property `{}`", axes[a]),
-                        ))
-                    }
-                })
-                .collect()
-        })
-        .collect()
+    let vector = |names: [&str; 3]| -> Result<Vec<Vec<f64>>, SceneError> {
+        vertices
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                names[..dim]
+                    .iter()
+                    .map(|name| {
+                        let x = match v.get(*name) {
+                            Some(Property::Float(x)) => f64::from(*x),
+                            Some(Property::Double(x)) => *x,
+                            _ => f64::NAN,
+                        };
+                        if x.is_finite() {
+                            Ok(x)
+                        } else {
+                            Err(SceneError::invalid(
+                                format!("{field}, vertex {i}"),
+                                format!("{:?}", v.get(*name)),
+                                format!("a finite float or double property `{name}`"),
+                            ))
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let pos = vector(["x", "y", "z"])?;
+    let has_normals = vertices.first().is_some_and(|v| v.contains_key("nx"));
+    let normals = if has_normals {
+        Some(vector(["nx", "ny", "nz"])?)
+    } else {
+        None
+    };
+    Ok((pos, normals))
 }
 
-fn read_csv(path: &Path, dim: usize, field: &str) -> Result<Vec<Vec<f64>>, SceneError> {
+fn read_csv(path: &Path, dim: usize, field: &str) -> Result<Points, SceneError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::invalid(field, "unreadable", format!("a UTF-8 CSV file ({e})")))?;
     let mut out = Vec::new();
+    let mut normals = Vec::new();
+    // The columns of the position and of the normal (from a header that names them).
+    let mut pos_at: Vec<usize> = (0..dim).collect();
+    let mut normal_at: Option<Vec<usize>> = None;
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
         let cells: Result<Vec<f64>, _> = line.split(',').map(|c| c.trim().parse::<f64>()).collect();
+        let columns = pos_at.iter().chain(normal_at.iter().flatten());
         match cells {
-            Ok(v) if v.len() >= dim && v[..dim].iter().all(|x| x.is_finite()) => {
-                out.push(v[..dim].to_vec())
+            Ok(v)
+                if columns
+                    .clone()
+                    .all(|&c| v.get(c).is_some_and(|x| x.is_finite())) =>
+            {
+                out.push(pos_at.iter().map(|&c| v[c]).collect());
+                if let Some(at) = &normal_at {
+                    normals.push(at.iter().map(|&c| v[c]).collect());
+                }
             }
-            Err(_) if out.is_empty() && i == 0 => continue,
+            Err(_) if out.is_empty() && i == 0 => {
+                let names: Vec<&str> = line.split(',').map(str::trim).collect();
+                let find = |axes: &[&str]| -> Option<Vec<usize>> {
+                    axes[..dim]
+                        .iter()
+                        .map(|a| names.iter().position(|n| n == a))
+                        .collect()
+                };
+                if let Some(at) = find(&["x", "y", "z"]) {
+                    pos_at = at;
+                }
+                normal_at = find(&["nx", "ny", "nz"]);
+            }
             _ => {
+                let wanted = columns.max().map_or(dim, |c| c + 1);
                 return Err(SceneError::invalid(
                     format!("{field}, line {}", i + 1),
                     format!("{line:?}"),
-                    format!("{dim} finite numbers separated by commas"),
+                    format!("at least {wanted} finite numbers separated by commas"),
                 ));
             }
         }
     }
-    Ok(out)
+    Ok((out, normal_at.map(|_| normals)))
 }

@@ -401,7 +401,9 @@ pub enum WallSolid {
         #[serde(default)]
         name: Option<String>,
     },
-    /// Wall particles at the positions of a CSV or PLY file (as for fluid `Particles` blocks).
+    /// Wall particles at the positions of a CSV or PLY file (as for fluid `Particles` blocks);
+    /// the file may give each point a vector `nx`, `ny` (, `nz`), which mDBC takes as the
+    /// vector from the point to its ghost node.
     Particles {
         /// The file, relative to the scene file.
         file: String,

@@ -429,6 +429,44 @@ fn particle_blocks_read_ascii_and_binary_ply() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The normals a wall model may need (mDBC's vectors to the ghost nodes): `nx`, `ny` (, `nz`)
+/// of a PLY file's vertices, or the columns a CSV header names so, the positions then in the
+/// columns it names `x`, `y`; none where the file has none.
+#[test]
+fn particle_files_give_their_normals_where_they_have_them() {
+    let dir = std::env::temp_dir().join(format!("sph-scene-normals-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let read = |name: &str, text: &str, dim: usize| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        geometry::read_points_with_normals(&path, dim)
+    };
+    let ply = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n\
+               property float z\nproperty float nx\nproperty float ny\nproperty float nz\n\
+               end_header\n0.5 1.5 2.5 0 0.25 0\n1 2 3 -0.5 0 0\n";
+    let (pos, normals) = read("n.ply", ply, 3).unwrap();
+    assert_eq!(pos, vec![vec![0.5, 1.5, 2.5], vec![1.0, 2.0, 3.0]]);
+    assert_eq!(
+        normals,
+        Some(vec![vec![0.0, 0.25, 0.0], vec![-0.5, 0.0, 0.0]])
+    );
+    let (pos, normals) = read("n.csv", "ny,x,nx,y\n0.25,1,0,2\n-0.5,3,0.5,4\n", 2).unwrap();
+    assert_eq!(pos, vec![vec![1.0, 2.0], vec![3.0, 4.0]]);
+    assert_eq!(normals, Some(vec![vec![0.0, 0.25], vec![0.5, -0.5]]));
+    let (pos, normals) = read("plain.csv", "x,y\n1,2\n", 2).unwrap();
+    assert_eq!((pos, normals), (vec![vec![1.0, 2.0]], None));
+    let (_, normals) = read("plain.ply", &ply.replace("nx", "u"), 3).unwrap();
+    assert_eq!(normals, None);
+    let e = read("short.csv", "x,y,nx,ny\n1,2,0\n", 2)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("short.csv, line 2") && e.contains("at least 4"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn periodic_axes_are_checked() {
     let text = TEXT.replace(

@@ -178,7 +178,7 @@ pub fn shape_walls<V: Vector>(
                 (-thick..0.0).contains(&depth)
             })
         }
-        WallShape::Points(points) => points
+        WallShape::Points { points, .. } => points
             .iter()
             .map(|p| ParticleInit::new(*p, V::ZERO))
             .collect(),

@@ -30,6 +30,12 @@
 //! motion is a translation, so its ghost nodes move with it: `x_g = mirror(x_w - d) + d`, `d`
 //! the solid's displacement in the step under way, `mirror` through the solid's surface at
 //! `t = 0`).
+//!
+//! A `Particles` solid has no surface to mirror through: its file gives each point's vector
+//! to its ghost node, `x_g = x_w + n_w` (the `nx`, `ny` (, `nz`) of the points, DualSPHysics'
+//! convention for mDBC's boundary normals: twice the distance to the surface, along the normal
+//! into the fluid; a zero vector puts the ghost node on the particle itself). It may move too
+//! (the vector moves with it).
 
 use crate::boundary::dynamic_particles::add_wall_particles;
 use crate::boundary::generalized_wall::{GhostVelocity, Slip, show_ghost_velocities};
@@ -94,6 +100,12 @@ pub struct MdbcWalls<V: Vector> {
     pub motions: Vec<Option<u16>>,
     /// Density and ghost velocity of each wall particle, before they are written.
     states: Vec<(f64, V)>,
+    /// The least wall id, and the vector to its ghost node of each wall particle of a
+    /// `Particles` solid by its id less that (found at the first evaluation, see
+    /// [`point_ghosts`]).
+    point_ghosts: (u32, Vec<V>),
+    /// The particle spacing.
+    dx: f64,
 }
 
 impl Model for Mdbc {
@@ -118,10 +130,15 @@ impl Model for Mdbc {
             })?;
         let shapes = b.config().walls.clone();
         let motions = (0..shapes.len()).map(|i| b.wall_motion(i)).collect();
-        if shapes.iter().any(|s| matches!(s, WallShape::Points(_))) {
-            return Err(unsupported(
-                "a `Particles` wall has no surface to mirror the ghost nodes through; mDBC takes the tank, Box and Plane walls",
-            ));
+        if let Some(i) = shapes
+            .iter()
+            .position(|s| matches!(s, WallShape::Points { ghosts: None, .. }))
+        {
+            return Err(unsupported(&format!(
+                "the `Particles` wall `{}` has no surface to mirror the ghost nodes through and its file gives no vectors to them: mDBC needs the `nx`, `ny` (, `nz`) of each point (vertex properties of a PLY file, or columns of a CSV file whose header names them), the vector from the point to its mirror image through the wall's surface (DualSPHysics' boundary normals)",
+                b.wall_name(i)
+                    .map_or_else(|| format!("walls.{i}"), str::to_string)
+            )));
         }
         let tank = b.tank();
         add_wall_particles(b, self.layers as usize, Self::NAME)?;
@@ -135,6 +152,8 @@ impl Model for Mdbc {
             shapes,
             motions,
             states: Vec::new(),
+            point_ghosts: (0, Vec::new()),
+            dx: b.config().dx,
         });
         b.declare_access(
             Self::NAME,
@@ -193,8 +212,76 @@ pub fn ghost_node<V: Vector>(
             let d = (x - *point).dot(*normal);
             x - *normal * (2.0 * d)
         }
-        Some(WallShape::Points(_)) => x,
+        Some(WallShape::Points { .. }) => x,
     }
+}
+
+/// The least wall id, and the vector to its ghost node of each wall particle of a
+/// `Particles` solid with ghost vectors by `id - first_id` (zero for the others): each
+/// particle is matched to the nearest point of its solid where it was built (`x - d`),
+/// among the points in the cells of side `dx` around it.
+fn point_ghosts<V: Vector>(
+    p: &Particles<V>,
+    solids: &WallSolids,
+    shapes: &[WallShape<V>],
+    (shift, dx): (&[V], f64),
+) -> (u32, Vec<V>) {
+    use std::collections::HashMap;
+    let nf = p.n_fluid;
+    let first = p.id[nf..].iter().copied().min().unwrap_or(0);
+    let mut out = vec![V::ZERO; p.len() - nf];
+    let cell = |x: V| -> [i64; 3] {
+        let mut c = [0; 3];
+        for (a, c) in c.iter_mut().enumerate().take(V::DIM) {
+            *c = (x.get(a) / dx).floor() as i64;
+        }
+        c
+    };
+    // The points of each `Particles` solid by cell.
+    let mut cells: Vec<HashMap<[i64; 3], Vec<usize>>> = vec![HashMap::new(); shapes.len()];
+    for (shape, map) in shapes.iter().zip(&mut cells) {
+        if let WallShape::Points { points, .. } = shape {
+            for (i, x) in points.iter().enumerate() {
+                map.entry(cell(*x)).or_default().push(i);
+            }
+        }
+    }
+    let offsets: Vec<[i64; 3]> = (0..3i64.pow(V::DIM as u32))
+        .map(|k| {
+            let mut o = [0; 3];
+            for (a, o) in o.iter_mut().enumerate().take(V::DIM) {
+                *o = (k / 3i64.pow(a as u32)) % 3 - 1;
+            }
+            o
+        })
+        .collect();
+    for w in nf..p.len() {
+        let Some(s) = solids.solid_of(p.id[w]).map(usize::from) else {
+            continue;
+        };
+        let Some(WallShape::Points {
+            points,
+            ghosts: Some(ghosts),
+        }) = shapes.get(s)
+        else {
+            continue;
+        };
+        let x = p.pos[w] - shift[s];
+        let c = cell(x);
+        let nearest = offsets
+            .iter()
+            .filter_map(|o| cells[s].get(&[c[0] + o[0], c[1] + o[1], c[2] + o[2]]))
+            .flatten()
+            .min_by(|&&i, &&j| {
+                (points[i] - x)
+                    .length_squared()
+                    .total_cmp(&(points[j] - x).length_squared())
+            });
+        if let Some(&i) = nearest {
+            out[(p.id[w] - first) as usize] = ghosts[i];
+        }
+    }
+    (first, out)
 }
 
 /// Solves `m y = r` for a system of up to 4 unknowns by Gaussian elimination with partial
@@ -306,6 +393,8 @@ pub fn mdbc_wall_state<V: Vector, K: KernelShape>(
         shapes,
         motions,
         states,
+        point_ghosts: by_id,
+        dx,
     } = &mut *walls;
     let (eos, slip, ghost) = (*eos, *slip, *ghost);
     // Each solid's displacement from where it was built.
@@ -316,6 +405,11 @@ pub fn mdbc_wall_state<V: Vector, K: KernelShape>(
             _ => V::ZERO,
         })
         .collect();
+    let any_points = shapes.iter().any(|s| matches!(s, WallShape::Points { .. }));
+    if any_points && by_id.1.is_empty() {
+        *by_id = point_ghosts(p, &solids, shapes, (&shift, *dx));
+    }
+    let (first_id, by_id) = (by_id.0, &by_id.1);
     {
         let p = &*p;
         states.resize(p.len() - nf, (0.0, V::ZERO));
@@ -329,7 +423,12 @@ pub fn mdbc_wall_state<V: Vector, K: KernelShape>(
                 let solid = solids.solid_of(p.id[w]);
                 let d = solid.and_then(|s| shift.get(usize::from(s))).copied();
                 let d = d.unwrap_or(V::ZERO);
-                let x_g = ghost_node(x_w - d, solid, tank.as_ref(), shapes) + d;
+                let on_points = solid.and_then(|s| shapes.get(usize::from(s)));
+                let x_g = if let Some(WallShape::Points { .. }) = on_points {
+                    x_w + by_id[(p.id[w] - first_id) as usize]
+                } else {
+                    ghost_node(x_w - d, solid, tank.as_ref(), shapes) + d
+                };
                 let found = if V::DIM == 2 {
                     extrapolate::<V, K, 3>(p, &grid, &kernel, (x_w, x_g))
                 } else {

@@ -407,7 +407,7 @@ pub fn shape_surface<V: Vector>(
                 }
             }
         }
-        WallShape::Points(points) => points.clone(),
+        WallShape::Points { points, .. } => points.clone(),
     })
 }
 

@@ -136,7 +136,7 @@ fn faces<V: Vector>(b: &SimBuilder<V>) -> Vec<Face<V>> {
                 bounds: None,
                 solid,
             }),
-            WallShape::Points(_) => {}
+            WallShape::Points { .. } => {}
         }
     }
     out
