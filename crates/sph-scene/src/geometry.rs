@@ -172,10 +172,7 @@ pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, Scen
 /// the properties of a PLY file's vertices, or the columns of a CSV file whose header names
 /// them (its positions then in the columns it names `x`, `y` (, `z`)). A wall model reads
 /// them as it documents (mDBC: the vector from each wall particle to its ghost node).
-pub fn read_points_with_normals(
-    path: &Path,
-    dim: usize,
-) -> Result<Points, SceneError> {
+pub fn read_points_with_normals(path: &Path, dim: usize) -> Result<Points, SceneError> {
     read_points(path, dim)
 }
 
