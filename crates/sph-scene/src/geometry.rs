@@ -161,11 +161,14 @@ fn resolve(base: &Path, file: &str) -> PathBuf {
     }
 }
 
+/// The positions of a particle file, and their normals where the file has them.
+pub type Points = (Vec<Vec<f64>>, Option<Vec<Vec<f64>>>);
+
 /// Reads particle positions from a file of at most [`MAX_PARTICLE_FILE_BYTES`]: a PLY file
 /// (`.ply`, ASCII or binary: the `x`, `y` (and `z`) properties of its `vertex` element) or
 /// else CSV lines `x,y(,z)`, where a non-numeric first line is a header.
 pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, SceneError> {
-    Ok(read_points(path, dim)?.0)
+    Ok(read_points_with_normals(path, dim)?.0)
 }
 
 /// [`read_particle_file`] with each point's `nx`, `ny` (, `nz`), where the file has them:
@@ -173,13 +176,6 @@ pub fn read_particle_file(path: &Path, dim: usize) -> Result<Vec<Vec<f64>>, Scen
 /// them (its positions then in the columns it names `x`, `y` (, `z`)). A wall model reads
 /// them as it documents (mDBC: the vector from each wall particle to its ghost node).
 pub fn read_points_with_normals(path: &Path, dim: usize) -> Result<Points, SceneError> {
-    read_points(path, dim)
-}
-
-/// The positions of a particle file, and their normals where the file has them.
-pub type Points = (Vec<Vec<f64>>, Option<Vec<Vec<f64>>>);
-
-fn read_points(path: &Path, dim: usize) -> Result<Points, SceneError> {
     let field = format!("particle file {}", path.display());
     let is_ply = path
         .extension()
