@@ -344,21 +344,27 @@ fn a_floor_of_particles_with_their_ghost_vectors_carries_the_weight_with_mdbc() 
     for rising in [0.0, RISING_SPEED] {
         let Floor {
             load,
+            pressure,
             lowest,
             speed,
             layers,
-            ..
         } = rising_floor("Mdbc()", points, rising, &path);
+        let pressure = pressure.expect("a gauge on the floor's surface");
         println!(
             "mDBC, a floor of particles rising at {rising} m/s: load over t in [0.3, 0.6] s / \
-             weight = {load:.4}; lowest water {lowest:.4} dx above the floor; largest speed \
-             relative to it {speed:.4} m/s; its layers' pressure over hydrostatic at 0.6 s \
-             {layers:.4?}"
+             weight = {load:.4}; pressure at the gauge set in it / rho g H = {pressure:.4}; \
+             lowest water {lowest:.4} dx above the floor; largest speed relative to it \
+             {speed:.4} m/s; its layers' pressure over hydrostatic at 0.6 s {layers:.4?}"
         );
         let tolerance = if rising > 0.0 { 0.03 } else { 0.01 };
         assert!(
             (load - 1.0).abs() < tolerance,
             "rising at {rising}: the floor carries {load} of the water's weight"
+        );
+        assert!(
+            (pressure / load - 1.0).abs() < 0.02,
+            "rising at {rising}: the gauge on the floor of particles reads {pressure} rho g H, \
+             the load on the floor is {load} of the weight"
         );
         assert!(lowest > 0.4, "water within {lowest} spacings of the floor");
         if rising == 0.0 {
@@ -386,7 +392,7 @@ fn a_floor_of_particles_with_their_ghost_vectors_carries_the_weight_with_mdbc() 
 /// 0.3 m of water on the floor `wall` (whose text has `MOTION` where the motion goes) in a
 /// channel periodic along x, the floor rising at `rising`, the scene read as the file
 /// `path`: the load on the floor over the water's weight and the gauge at (0.2, 0.12) over
-/// `rho0 g H` (a `Plane` floor only), both averaged over t in [0.3, 0.6] s, then at 0.6 s
+/// `rho0 g H` (a `Plane` floor, or `Particles` with their ghost vectors), both averaged over t in [0.3, 0.6] s, then at 0.6 s
 /// the lowest water above the floor's surface in spacings and the largest speed relative to
 /// the floor.
 fn rising_floor(boundary: &str, wall: &str, rising: f64, path: &Path) -> Floor {
@@ -396,7 +402,8 @@ fn rising_floor(boundary: &str, wall: &str, rising: f64, path: &Path) -> Floor {
     } else {
         String::new()
     };
-    let plane = wall.starts_with("Plane");
+    // A gauge where the wall has a face: a plane, or particles with their ghost vectors.
+    let plane = wall.starts_with("Plane") || wall.starts_with("Particles");
     let gauge = r#"WallPressure(name: "gauge", at: [0.2, 0.12], normal: [0.0, 1.0])"#;
     let text = FLOOR_SCENE
         .replace("WALL", wall)

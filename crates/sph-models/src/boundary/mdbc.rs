@@ -219,65 +219,53 @@ pub fn ghost_node<V: Vector>(
 /// The least wall id, and the vector to its ghost node of each wall particle of a
 /// `Particles` solid with ghost vectors by `id - first_id` (zero for the others): each
 /// particle is matched to the nearest point of its solid where it was built (`x - d`),
-/// among the points in the cells of side `dx` around it.
+/// among the points within `dx` of it (found on a [`NeighbourGrid`] of the solid's points).
 fn point_ghosts<V: Vector>(
     p: &Particles<V>,
     solids: &WallSolids,
     shapes: &[WallShape<V>],
     (shift, dx): (&[V], f64),
 ) -> (u32, Vec<V>) {
-    use std::collections::HashMap;
     let nf = p.n_fluid;
     let first = p.id[nf..].iter().copied().min().unwrap_or(0);
     let mut out = vec![V::ZERO; p.len() - nf];
-    let cell = |x: V| -> [i64; 3] {
-        let mut c = [0; 3];
-        for (a, c) in c.iter_mut().enumerate().take(V::DIM) {
-            *c = (x.get(a) / dx).floor() as i64;
-        }
-        c
-    };
-    // The points of each `Particles` solid by cell.
-    let mut cells: Vec<HashMap<[i64; 3], Vec<usize>>> = vec![HashMap::new(); shapes.len()];
-    for (shape, map) in shapes.iter().zip(&mut cells) {
-        if let WallShape::Points { points, .. } = shape {
-            for (i, x) in points.iter().enumerate() {
-                map.entry(cell(*x)).or_default().push(i);
+    // A grid over the points of each `Particles` solid that gives its ghost vectors.
+    let grids: Vec<Option<NeighbourGrid<V>>> = shapes
+        .iter()
+        .map(|shape| match shape {
+            WallShape::Points {
+                points,
+                ghosts: Some(_),
+            } => {
+                let mut grid = NeighbourGrid::new(dx, None);
+                grid.build(points);
+                Some(grid)
             }
-        }
-    }
-    let offsets: Vec<[i64; 3]> = (0..3i64.pow(V::DIM as u32))
-        .map(|k| {
-            let mut o = [0; 3];
-            for (a, o) in o.iter_mut().enumerate().take(V::DIM) {
-                *o = (k / 3i64.pow(a as u32)) % 3 - 1;
-            }
-            o
+            _ => None,
         })
         .collect();
     for w in nf..p.len() {
         let Some(s) = solids.solid_of(p.id[w]).map(usize::from) else {
             continue;
         };
-        let Some(WallShape::Points {
-            points,
-            ghosts: Some(ghosts),
-        }) = shapes.get(s)
+        let (
+            Some(WallShape::Points {
+                points,
+                ghosts: Some(ghosts),
+            }),
+            Some(Some(grid)),
+        ) = (shapes.get(s), grids.get(s))
         else {
             continue;
         };
-        let x = p.pos[w] - shift[s];
-        let c = cell(x);
-        let nearest = offsets
-            .iter()
-            .filter_map(|o| cells[s].get(&[c[0] + o[0], c[1] + o[1], c[2] + o[2]]))
-            .flatten()
-            .min_by(|&&i, &&j| {
-                (points[i] - x)
-                    .length_squared()
-                    .total_cmp(&(points[j] - x).length_squared())
-            });
-        if let Some(&i) = nearest {
+        // The nearest point (the first in the grid's order among equally near ones).
+        let mut nearest: Option<(f64, usize)> = None;
+        grid.for_each_near(points, usize::MAX, p.pos[w] - shift[s], |i, _, r2| {
+            if nearest.is_none_or(|(best, _)| r2 < best) {
+                nearest = Some((r2, i));
+            }
+        });
+        if let Some((_, i)) = nearest {
             out[(p.id[w] - first) as usize] = ghosts[i];
         }
     }

@@ -1,8 +1,9 @@
 //! The pressure on a wall face at a gauge point, as a transducer set in the wall reads it.
 //!
 //! The gauge point is put on the nearest wall face that faces the fluid along `normal` (a
-//! face of the tank, of a `Box` solid or the plane of a `Plane` solid, within two spacings of
-//! `at`), so the reading does not depend on where within a spacing of the face the user put
+//! face of the tank, of a `Box` solid, the plane of a `Plane` solid or the surface of a
+//! `Particles` solid whose file gives each point's vector to its ghost node, within two
+//! spacings of `at`), so the reading does not depend on where within a spacing of the face the user put
 //! it. The pressure there is the Shepard-normalised kernel sum over the fluid particles on
 //! the fluid side of the face, each particle's pressure carried to the face with the
 //! hydrostatic gradient (as Adami et al. 2012, eq. 27, carry it into their walls):
@@ -136,7 +137,28 @@ fn faces<V: Vector>(b: &SimBuilder<V>) -> Vec<Face<V>> {
                 bounds: None,
                 solid,
             }),
-            WallShape::Points { .. } => {}
+            // A point cloud with its vectors to the ghost nodes (mDBC's): the wall's surface
+            // lies half-way to each point's ghost node, normal to its vector, so each point
+            // gives a patch of the face a spacing across.
+            WallShape::Points {
+                points,
+                ghosts: Some(ghosts),
+            } => {
+                for (x, g) in points.iter().zip(ghosts) {
+                    let length = g.length();
+                    if length > 0.0 {
+                        let point = *x + *g * 0.5;
+                        let half = V::from_slice(&[0.5 * b.config().dx; 3]);
+                        out.push(Face {
+                            point,
+                            normal: *g * (1.0 / length),
+                            bounds: Some((point - half, point + half)),
+                            solid,
+                        });
+                    }
+                }
+            }
+            WallShape::Points { ghosts: None, .. } => {}
         }
     }
     out
@@ -173,7 +195,7 @@ impl WallPressure {
         }
         best.map(|(_, x, n, solid)| (x, n, solid)).ok_or_else(|| {
             self.unsupported(format!(
-                "no wall face facing the fluid along `normal` {:?} lies within two spacings ({reach} m) of `at` {:?}; faces are those of the tank, of Box walls and of Plane walls",
+                "no wall face facing the fluid along `normal` {:?} lies within two spacings ({reach} m) of `at` {:?}; faces are those of the tank, of Box walls, of Plane walls and of Particles walls whose file gives each point's vector to its ghost node (`nx`, `ny`, `nz`)",
                 self.normal, self.at
             ))
         })
