@@ -320,8 +320,10 @@ fn a_rising_floor_carries_the_weight_of_the_water_on_it() {
 /// pressure at its depth (within 3 %: measured 1.016 in each, the 1.2 to 1.6 % of the
 /// hydrostatic case). With the ghost nodes put on the particles themselves the load and the
 /// stand-off hardly change (0.9994, 0.4946 spacings) but the deepest layer, out of the
-/// water's reach, reads nothing. Without the vectors mDBC refuses the wall and says what it
-/// needs.
+/// water's reach, reads nothing. A `WallPressure` gauge on the floor's surface (half-way to
+/// the ghost nodes) reads what the gauge on the `Plane` floor reads (1.0120 still, 1.0319
+/// rising, against loads of 1.0000 and 1.0202). Without the vectors mDBC refuses the wall and
+/// says what it needs, and a gauge finds no face on it.
 #[test]
 #[cfg_attr(
     debug_assertions,
@@ -386,6 +388,22 @@ fn a_floor_of_particles_with_their_ghost_vectors_carries_the_weight_with_mdbc() 
         .expect("mDBC refuses a Particles wall without ghost vectors")
         .to_string();
     assert!(e.contains("walls.0") && e.contains("`nx`, `ny`"), "{e}");
+    // Nor can a gauge sit on it: without the vectors the cloud has no surface.
+    let gauge = r#"WallPressure(name: "gauge", at: [0.02, 0.12], normal: [0.0, 1.0])"#;
+    let bare = FLOOR_SCENE
+        .replace("WALL", r#"Particles(file: "bare.csv")"#)
+        .replace("BOUNDARY", "DynamicParticles()")
+        .replace(r#"WallForce(name: "floor", wall: "floor"), PROBES"#, gauge);
+    let mut scene = sph_scene::parse_str(&bare, &path, &sph_tests::registry()).unwrap();
+    scene.base_dir = Some(dir.clone());
+    let e = sph_scene::build_dim::<DVec2>(&scene, &Default::default())
+        .err()
+        .expect("a gauge on a Particles wall without ghost vectors is refused")
+        .to_string();
+    assert!(
+        e.contains("`gauge`") && e.contains("no wall face") && e.contains("`nx`"),
+        "{e}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
