@@ -377,29 +377,32 @@ fn a_floor_of_particles_with_their_ghost_vectors_carries_the_weight_with_mdbc() 
             }
         }
     }
-    let bare = FLOOR_SCENE
-        .replace("WALL", r#"Particles(file: "bare.csv")"#)
-        .replace("BOUNDARY", "Mdbc()")
-        .replace(r#"WallForce(name: "floor", wall: "floor"), PROBES"#, "");
-    let mut scene = sph_scene::parse_str(&bare, &path, &sph_tests::registry()).unwrap();
-    scene.base_dir = Some(dir.clone());
-    let e = sph_scene::build_dim::<DVec2>(&scene, &Default::default())
-        .err()
-        .expect("mDBC refuses a Particles wall without ghost vectors")
-        .to_string();
+    // The error of building the floor of points without vectors, with `boundary` and the
+    // probes `probes`.
+    let refusal = |boundary: &str, probes: &str, what: &str| {
+        let bare = FLOOR_SCENE
+            .replace("WALL", r#"Particles(file: "bare.csv")"#)
+            .replace("BOUNDARY", boundary)
+            .replace(r#"WallForce(name: "floor", wall: "floor"), PROBES"#, probes);
+        let mut scene = sph_scene::parse_str(&bare, &path, &sph_tests::registry()).unwrap();
+        scene.base_dir = Some(dir.clone());
+        sph_scene::build_dim::<DVec2>(&scene, &Default::default())
+            .err()
+            .expect(what)
+            .to_string()
+    };
+    let e = refusal(
+        "Mdbc()",
+        "",
+        "mDBC refuses a Particles wall without ghost vectors",
+    );
     assert!(e.contains("walls.0") && e.contains("`nx`, `ny`"), "{e}");
     // Nor can a gauge sit on it: without the vectors the cloud has no surface.
-    let gauge = r#"WallPressure(name: "gauge", at: [0.02, 0.12], normal: [0.0, 1.0])"#;
-    let bare = FLOOR_SCENE
-        .replace("WALL", r#"Particles(file: "bare.csv")"#)
-        .replace("BOUNDARY", "DynamicParticles()")
-        .replace(r#"WallForce(name: "floor", wall: "floor"), PROBES"#, gauge);
-    let mut scene = sph_scene::parse_str(&bare, &path, &sph_tests::registry()).unwrap();
-    scene.base_dir = Some(dir.clone());
-    let e = sph_scene::build_dim::<DVec2>(&scene, &Default::default())
-        .err()
-        .expect("a gauge on a Particles wall without ghost vectors is refused")
-        .to_string();
+    let e = refusal(
+        "DynamicParticles()",
+        r#"WallPressure(name: "gauge", at: [0.02, 0.12], normal: [0.0, 1.0])"#,
+        "a gauge on a Particles wall without ghost vectors is refused",
+    );
     assert!(
         e.contains("`gauge`") && e.contains("no wall face") && e.contains("`nx`"),
         "{e}"

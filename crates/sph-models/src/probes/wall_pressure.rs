@@ -3,8 +3,8 @@
 //! The gauge point is put on the nearest wall face that faces the fluid along `normal` (a
 //! face of the tank, of a `Box` solid, the plane of a `Plane` solid or the surface of a
 //! `Particles` solid whose file gives each point's vector to its ghost node, within two
-//! spacings of `at`), so the reading does not depend on where within a spacing of the face the user put
-//! it. The pressure there is the Shepard-normalised kernel sum over the fluid particles on
+//! spacings of `at`), so the reading does not depend on where within a spacing of the face
+//! the user put it. The pressure there is the Shepard-normalised kernel sum over the fluid particles on
 //! the fluid side of the face, each particle's pressure carried to the face with the
 //! hydrostatic gradient (as Adami et al. 2012, eq. 27, carry it into their walls):
 //!
