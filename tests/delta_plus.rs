@@ -2,7 +2,8 @@
 //! DeltaPlus()`, Sun et al. 2017): the free-surface indicator finds the surface of a still
 //! tank, the shifting orders a disordered tank without moving its surface, and the
 //! tensile-instability control takes the force of a uniform tension to zero where the
-//! symmetric pressure gradient pulls a disordered distribution together.
+//! symmetric pressure gradient pulls a disordered distribution together. Next to a wall
+//! neither this shifting nor the Fickian one moves a particle towards it.
 
 use glam::DVec2;
 use sph_core::field::Fields;
@@ -292,67 +293,115 @@ fn thresholds_out_of_order_are_refused() {
     );
 }
 
-/// Next to a wall the shift never moves a particle towards it: the part of `dr` into the wall
-/// is taken off (`dr - n_w (n_w . dr)` where `n_w . dr < 0`, `n_w` the normal of the walls
-/// within the support). On the jittered tank, one step with the shifting and one without from
-/// the same state differ by the shifts alone (the tensile control off, so the forces are the
-/// same). Inside the fluid the shifts go up and down alike; in the bottom layer away from the
-/// side walls none goes down, while some go up (particles too close to the one below are
-/// still moved apart), and `wall_normal` is the floor's there, upward, and zero beyond the
-/// support of every wall. Without this the bottom layer is shifted down as often as up, and
-/// the shifting drives noise into the pressure on mDBC walls (Lobovsky's sensor 1: 107 % of
-/// rho g H against 10.5 % with it, at 1,800 particles; docs/tradeoffs.md).
-#[test]
-fn next_to_a_wall_the_shift_never_moves_a_particle_towards_it() {
+/// One step of the jittered tank with `shifting` and one without from the same state: the
+/// two differ by the shifts alone (with the tensile control off the forces are the same).
+/// Returns the simulation with the shifting and, away from the side walls, the vertical part
+/// of each shift over its length in the bottom layer and inside the fluid (beyond the support
+/// of every wall), with the fluid index of each.
+fn shift_directions(shifting: &str) -> (Simulation<DVec2>, Vec<(usize, f64)>, Vec<f64>) {
     let step = |shifting: &str| {
         let mut sim = build(TANK, "Jitter(amplitude: 0.2)", shifting);
         sim.initialize().unwrap();
         sim.step().unwrap();
         sim
     };
-    let with = step("shifting: DeltaPlus(tensile_control: false),");
+    let with = step(shifting);
     let without = step("");
-    let fields = with.world().resource::<Fields>();
-    let n = fields.get("wall_normal").unwrap().column;
     let (p, q) = (
         with.world().resource::<Particles<DVec2>>(),
         without.world().resource::<Particles<DVec2>>(),
     );
-    let wall = &p.fields.vectors[n];
     let (dx, h) = (0.02, 0.02 * 1.414);
-    // The vertical part of each shift, over its length.
     let (mut floor, mut inside) = (Vec::new(), Vec::new());
-    for (a, &n_w) in wall[..p.n_fluid].iter().enumerate() {
+    for a in 0..p.n_fluid {
         let (x, d) = (q.pos[a], p.pos[a] - q.pos[a]);
         let away = x.x > 2.0 * h + dx && x.x < 1.0 - 2.0 * h - dx;
         if x.y < dx && away {
-            assert!((n_w - DVec2::Y).length() < 0.01, "{n_w:?} at {x:?}");
-            floor.push(d.y / d.length());
+            floor.push((a, d.y / d.length()));
         } else if x.y > 2.0 * h + dx && away && x.y < 0.5 - 4.0 * dx {
-            assert_eq!(n_w, DVec2::ZERO, "at {x:?}");
             inside.push(d.y / d.length());
         }
     }
+    (with, floor, inside)
+}
+
+/// Asserts that inside the fluid the shifts go up and down alike, and that in the bottom
+/// layer none goes down while some go up (particles too close to the one below are still
+/// moved apart).
+fn assert_no_shift_into_the_floor(name: &str, floor: &[f64], inside: &[f64]) {
     let down = |v: &[f64], by: f64| v.iter().filter(|y| **y < -by).count();
     let up = |v: &[f64], by: f64| v.iter().filter(|y| **y > by).count();
     let lowest = floor.iter().copied().fold(f64::MAX, f64::min);
     println!(
-        "dy / |dr| in the bottom layer ({} particles): least {lowest:.3e}, {} above 0.1; \
-         inside ({}): {} below -0.1, {} above 0.1",
+        "{name}: dy / |dr| in the bottom layer ({} particles): least {lowest:.3e}, {} above \
+         0.1; inside ({}): {} below -0.1, {} above 0.1",
         floor.len(),
-        up(&floor, 0.1),
+        up(floor, 0.1),
         inside.len(),
-        down(&inside, 0.1),
-        up(&inside, 0.1)
+        down(inside, 0.1),
+        up(inside, 0.1)
     );
     assert!(floor.len() > 30 && inside.len() > 300);
     assert!(
-        down(&inside, 0.1) > inside.len() / 4 && up(&inside, 0.1) > inside.len() / 4,
+        down(inside, 0.1) > inside.len() / 4 && up(inside, 0.1) > inside.len() / 4,
         "the jitter shifts up and down inside"
     );
     assert!(
         lowest > -0.01,
         "a particle of the bottom layer is shifted towards the floor: {lowest}"
     );
-    assert!(up(&floor, 0.1) > 3, "the bottom layer is still shifted up");
+    assert!(up(floor, 0.1) > 3, "the bottom layer is still shifted up");
+}
+
+/// Next to a wall the shift never moves a particle towards it: the part of `dr` into the wall
+/// is taken off (`dr - n_w (n_w . dr)` where `n_w . dr < 0`, `n_w` the normal of the walls
+/// within the support). On the jittered tank (see [`shift_directions`]) no shift of the
+/// bottom layer goes down, and `wall_normal` is the floor's there, upward, and zero beyond
+/// the support of every wall. Without this the bottom layer is shifted down as often as up,
+/// and the shifting drives noise into the pressure on mDBC walls (Lobovsky's sensor 1: 107 %
+/// of rho g H against 10.5 % with it, at 1,800 particles; docs/tradeoffs.md).
+#[test]
+fn next_to_a_wall_the_shift_never_moves_a_particle_towards_it() {
+    let (with, floor, inside) = shift_directions("shifting: DeltaPlus(tensile_control: false),");
+    let fields = with.world().resource::<Fields>();
+    let n = fields.get("wall_normal").unwrap().column;
+    let p = with.world().resource::<Particles<DVec2>>();
+    let wall = &p.fields.vectors[n];
+    for &(a, _) in &floor {
+        assert!((wall[a] - DVec2::Y).length() < 0.01, "{:?}", wall[a]);
+    }
+    let (dx, h) = (0.02, 0.02 * 1.414);
+    for (a, x) in p.pos[..p.n_fluid].iter().enumerate() {
+        let away = x.x > 2.0 * h + dx && x.x < 1.0 - 2.0 * h - dx;
+        if away && x.y > 2.0 * h + dx && x.y < 0.5 - 4.0 * dx {
+            assert_eq!(wall[a], DVec2::ZERO, "at {x:?}");
+        }
+    }
+    let floor: Vec<f64> = floor.iter().map(|f| f.1).collect();
+    assert_no_shift_into_the_floor("DeltaPlus", &floor, &inside);
+    // `towards_walls: true` (Sun et al.'s scheme) stores no wall normal and shifts the bottom
+    // layer down as well as up.
+    let (sim, floor, _) =
+        shift_directions("shifting: DeltaPlus(tensile_control: false, towards_walls: true),");
+    assert!(
+        sim.world()
+            .resource::<Fields>()
+            .get("wall_normal")
+            .is_none()
+    );
+    let lowest = floor.iter().map(|f| f.1).fold(f64::MAX, f64::min);
+    println!("towards_walls: true: least dy / |dr| in the bottom layer {lowest:.3}");
+    assert!(lowest < -0.5, "{lowest}");
+}
+
+/// The same rule in Fickian shifting (Lind et al. 2012) with `towards_walls: false`: no shift
+/// of the bottom layer goes down. Without it the Fickian shifting with mDBC walls doubles the
+/// wall-pressure noise on Lobovsky's dam break (27.5 % of rho g H at sensor 1 against 13.7 %
+/// without shifting; 6.71 % with it).
+#[test]
+fn next_to_a_wall_the_fickian_shift_keeps_off_it_when_asked() {
+    let (_, floor, inside) =
+        shift_directions("shifting: Fickian(coefficient: 2.0, towards_walls: false),");
+    let floor: Vec<f64> = floor.iter().map(|f| f.1).collect();
+    assert_no_shift_into_the_floor("Fickian", &floor, &inside);
 }

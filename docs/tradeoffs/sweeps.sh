@@ -60,7 +60,8 @@ LB=(resolution.dx=0.01)
 WALLS='boundaries=[{"DynamicParticles":{}}],[{"GeneralizedWall":{}}],[{"Mdbc":{}}],[{"Mdbc":{"slip":"FreeSlip"}}]'
 sweep lobovsky lobovsky_2d.ron boundaries "${LB[@]}" -- "$WALLS"
 sweep lobovsky lobovsky_2d.ron density "${LB[@]}" -- 'density={"Continuity":{"diffusion":{"Fourtakas":{"delta":0.1}}}},{"Continuity":{"diffusion":{"Antuono":{"delta":0.1}}}}'
-sweep lobovsky lobovsky_2d.ron shifting "${LB[@]}" -- 'shifting=null,{"Fickian":{"coefficient":2.0}},{"DeltaPlus":{}}'
-sweep lobovsky lobovsky_2d.ron shifting_mdbc "${LB[@]}" 'boundaries=[{"Mdbc":{}}]' -- 'shifting=null,{"Fickian":{"coefficient":2.0}},{"DeltaPlus":{}}'
+SHIFTS='shifting=null,{"Fickian":{"coefficient":2.0}},{"Fickian":{"coefficient":2.0,"towards_walls":false}},{"DeltaPlus":{}}'
+sweep lobovsky lobovsky_2d.ron shifting "${LB[@]}" -- "$SHIFTS"
+sweep lobovsky lobovsky_2d.ron shifting_mdbc "${LB[@]}" 'boundaries=[{"Mdbc":{}}]' -- "$SHIFTS"
 # Delta-plus SPH (Antuono's diffusion and DeltaPlus shifting) with each wall method.
 sweep lobovsky lobovsky_2d.ron delta_plus "${LB[@]}" 'density={"Continuity":{"diffusion":{"Antuono":{"delta":0.1}}}}' 'shifting={"DeltaPlus":{}}' -- "$WALLS"

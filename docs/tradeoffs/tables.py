@@ -31,7 +31,9 @@ CASES = [
      "with the rule that a delta-plus shift never moves a particle towards a wall (without it: "
      "`DeltaPlus` 3.95 %), on a machine about 3.2 times slower than the one of the other tables "
      "and while another job ran (the base run: 8.07 s there, 5.46 s on 2026-12-24 with nothing "
-     "else running, 2.66 to 2.73 s in the other tables): compare wall seconds within a table", [0.02, 0.05]),
+     "else running, 2.66 to 2.73 s in the other tables): compare wall seconds within a table. "
+     "With `Fickian(towards_walls: false)` (the rule applied to the Fickian shifting, measured "
+     "2026-12-25, not a row) the front error is 4.84 %", [0.02, 0.05]),
     ("lobovsky", "Lobovsky et al. 2014 dam break, H = 300 mm, 2D, to T = 6: the noise of a wall-pressure signal",
      "base: the shipped scene at dx = H/30 (1,800 fluid particles): Wendland C2, continuity density "
      "with Fourtakas diffusion, artificial viscosity 0.02, dynamic boundary particles, symplectic, "
@@ -41,13 +43,14 @@ CASES = [
      "experiment is in the validation report (`sph validate --only lobovsky`). Delta-plus SPH is "
      "the density diffusion of Antuono et al. 2010 (the `density` table) with `shifting: "
      "DeltaPlus()` (the `shifting` tables; the `delta_plus` table has both, with each wall "
-     "method). The `shifting` and `shifting_mdbc` tables were swept on 2026-12-24 on a machine "
-     "that ran about 3.2 times slower than the one of the other tables (the f32 yardstick: "
-     "4.06e6 against 1.3e7 particle-steps/s), before the rule that a delta-plus shift never "
-     "moves a particle towards a wall (their `DeltaPlus` rows are of the scheme without it); "
-     "the `delta_plus` table was swept again with the rule on 2026-12-25, on as slow a machine, "
-     "two runs at a time (`--jobs 2`; 107 %, 20.2 %, 25 % and 76.8 % without the rule, in the "
-     "order of the table's rows): compare wall seconds within a table, not across tables. Antuono's diffusion, which leaves any linear density field alone, doubles the cost "
+     "method). The `shifting`, `shifting_mdbc` and `delta_plus` tables were swept again on "
+     "2026-12-25, with the rule that a delta-plus shift never moves a particle towards a wall "
+     "(`towards_walls: false`, the default of `DeltaPlus`; `Fickian` rows with it and without "
+     "it, its default), on a machine about 3.2 times slower than the one of the other tables "
+     "(the f32 yardstick: 4.06e6 against 1.3e7 particle-steps/s), two runs at a time (`--jobs "
+     "2`): compare wall seconds within a table, not across tables. `DeltaPlus` without the "
+     "rule: 20 % in `shifting`, 26.9 % in `shifting_mdbc`; in `delta_plus` 107 %, 20.2 %, 25 % "
+     "and 76.8 % in the order of the table's rows. Antuono's diffusion, which leaves any linear density field alone, doubles the cost "
      "(one more neighbour loop for the renormalised gradient) and here doubles the noise too "
      "(20.6 % against Fourtakas' 11.2 %, swept 2026-12-23): it damps only what is not linear "
      "over a kernel, so, we expect, the long acoustic waves of the impact are left to ring, where "
@@ -72,6 +75,8 @@ def short(value):
         v = v.replace(a, b)
     v = re.sub(r'\{"Adaptive":\{"safety":([0-9.]+)\}\}', r"Adaptive \1", v)
     v = re.sub(r'\{"Fickian":\{"coefficient":([0-9.]+)\}\}', r"Fickian A = \1", v)
+    v = re.sub(r'\{"Fickian":\{"coefficient":([0-9.]+),"towards_walls":false\}\}',
+               r"Fickian A = \1, towards_walls: false", v)
     v = re.sub(r'\{"Artificial":\{"alpha":([0-9.e-]+)\}\}', r"Artificial alpha = \1", v)
     v = re.sub(r'\{"Laminar":\{"nu":([0-9.e-]+)\}\}', r"Laminar nu = \1", v)
     v = re.sub(

@@ -40,6 +40,15 @@ pub trait Vector:
     fn length(self) -> f64 {
         self.length_squared().sqrt()
     }
+    /// The vector over its length: a unit vector, or zero for the zero vector.
+    fn unit_or_zero(self) -> Self {
+        let len = self.length();
+        if len > 0.0 {
+            self * (1.0 / len)
+        } else {
+            Self::ZERO
+        }
+    }
     /// Component along `axis` (0 = x, 1 = y, 2 = z).
     fn get(self, axis: usize) -> f64;
     /// Sets the component along `axis`.

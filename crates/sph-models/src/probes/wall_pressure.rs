@@ -144,11 +144,11 @@ fn faces<V: Vector>(b: &SimBuilder<V>) -> Vec<Face<V>> {
                 points,
                 ghosts: Some(ghosts),
             } => {
+                let half = V::from_slice(&[0.5 * b.config().dx; 3]);
                 for (x, g) in points.iter().zip(ghosts) {
                     let length = g.length();
                     if length > 0.0 {
                         let point = *x + *g * 0.5;
-                        let half = V::from_slice(&[0.5 * b.config().dx; 3]);
                         out.push(Face {
                             point,
                             normal: *g * (1.0 / length),

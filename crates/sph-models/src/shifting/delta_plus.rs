@@ -21,7 +21,8 @@
 //! The thresholds 0.4 and 0.75 are those of delta-plus SPH implementations (the PST of
 //! Sun et al. 2017 as ported to PySPH); both can be set.
 //!
-//! **Walls.** A shift never moves a particle towards the walls within its support: the part of
+//! **Walls.** A shift never moves a particle towards the walls within its support (unless
+//! `towards_walls: true`, the scheme of Sun et al.): the part of
 //! the shift along `-n_w` (`n_w` the normal of those walls, out of them, from the kernel
 //! gradient summed over the wall particles alone; field `wall_normal`) is taken off, the part
 //! away from them and along them kept. This is this project's rule, not Sun et al.'s (their
@@ -45,8 +46,8 @@
 //!
 //! Fields: `surface_lambda` (shown in frames), `surface_normal`, `wall_normal` and
 //! `shifting_gradient` (the sum of `dr`; these three internal), computed by four field terms
-//! that share one neighbour loop each evaluation (fluid particles with all their neighbours, so that walls complete a
-//! neighbourhood). The normal is Marrone et al. 2010's, the renormalised gradient of the
+//! that share one neighbour loop each evaluation (fluid particles with all their neighbours,
+//! so that walls complete a neighbourhood). The normal is Marrone et al. 2010's, the renormalised gradient of the
 //! kernel sum, where Sun et al. 2017 take the renormalised gradient of `lambda`: the same
 //! direction on a flat surface, and one neighbour loop instead of two (the second, which needs
 //! every neighbour's `lambda`, made the step 1.6 times as long; 2026-12-24).
@@ -114,6 +115,10 @@ pub struct DeltaPlus {
     /// `|p_a|` (default true).
     #[serde(default = "default_tensile_control")]
     pub tensile_control: bool,
+    /// Whether a shift may move a particle towards the walls within its support (default
+    /// false: that part is taken off, see [the module](self)).
+    #[serde(default)]
+    pub towards_walls: bool,
 }
 
 fn default_free_surface() -> f64 {
@@ -132,6 +137,7 @@ impl Default for DeltaPlus {
             free_surface: default_free_surface(),
             surface_region: default_surface_region(),
             tensile_control: default_tensile_control(),
+            towards_walls: false,
         }
     }
 }
@@ -158,12 +164,15 @@ impl Model for DeltaPlus {
         let lambda = b.declare_field::<SurfaceLambda>(FieldDecl::new(Self::NAME, 0.0));
         let normal =
             b.declare_field::<SurfaceNormal>(FieldDecl::new(Self::NAME, V::ZERO).internal());
-        let wall = b.declare_field::<WallNormal>(FieldDecl::new(Self::NAME, V::ZERO).internal());
+        let wall = (!self.towards_walls)
+            .then(|| b.declare_field::<WallNormal>(FieldDecl::new(Self::NAME, V::ZERO).internal()));
         let gradient =
             b.declare_field::<ShiftingGradient>(FieldDecl::new(Self::NAME, V::ZERO).internal());
         b.add_field_term(Lambda);
         b.add_field_term(Normal);
-        b.add_field_term(WallSide);
+        if wall.is_some() {
+            b.add_field_term(WallSide);
+        }
         sph_core::with_kernel!(b.kernel(), K => {
             let kernel = Kernel::<K>::new(h, V::DIM);
             b.add_field_term(Concentration { w_dx: kernel.w(dx), kernel });
@@ -187,18 +196,10 @@ impl Model for DeltaPlus {
             h,
             shifts: Vec::new(),
         });
-        b.declare_access(
-            Self::NAME,
-            SphSet::Constraints,
-            &[
-                "velocity",
-                "surface_lambda",
-                "surface_normal",
-                "wall_normal",
-                "shifting_gradient",
-            ],
-            &["position"],
-        );
+        let mut reads = vec!["velocity", "surface_lambda", "surface_normal"];
+        reads.extend(wall.is_some().then_some("wall_normal"));
+        reads.push("shifting_gradient");
+        b.declare_access(Self::NAME, SphSet::Constraints, &reads, &["position"]);
         b.add_systems(SphSet::Constraints, delta_plus_shift::<V>);
         Ok(())
     }
@@ -243,9 +244,7 @@ impl<V: Vector> FieldTerm<V> for Normal {
         GradientSums::pair(n, p.mass[n.b] / p.rho[n.b], -1.0)
     }
     fn finish(&self, _: &Particles<V>, _a: usize, s: GradientSums<V>) -> V {
-        let g = s.renormalised();
-        let len = g.length();
-        if len > 0.0 { g * (1.0 / len) } else { V::ZERO }
+        s.renormalised().unit_or_zero()
     }
 }
 
@@ -270,8 +269,7 @@ impl<V: Vector> FieldTerm<V> for WallSide {
         n.r * (-n.f * p.mass[n.b] / p.rho[n.b])
     }
     fn finish(&self, _: &Particles<V>, _a: usize, g: V) -> V {
-        let len = g.length();
-        if len > 0.0 { g * (1.0 / len) } else { V::ZERO }
+        g.unit_or_zero()
     }
 }
 
@@ -361,7 +359,8 @@ impl<V: Vector> PairTerm<V> for TensileControl {
 pub struct Shifting<V: Vector> {
     lambda: Column<f64>,
     normal: Column<V>,
-    wall: Column<V>,
+    /// `wall_normal`, unless `towards_walls`.
+    wall: Option<Column<V>>,
     gradient: Column<V>,
     params: DeltaPlus,
     h: f64,
@@ -396,7 +395,7 @@ pub fn delta_plus_shift<V: Vector>(
         .sqrt();
     let k = -4.0 * clock.dt * v_max * *h;
     let (lambda, normal, gradient) = (p.field(*lambda), p.field(*normal), p.field(*gradient));
-    let wall = p.field(*wall);
+    let wall = wall.map(|w| p.field(w));
     shifts.resize(nf, V::ZERO);
     shifts
         .par_iter_mut()
@@ -405,8 +404,10 @@ pub fn delta_plus_shift<V: Vector>(
         .for_each(|(a, s)| {
             let dr = gradient[a] * k;
             // Towards a wall, only along it.
-            let off = wall[a].dot(dr);
-            let dr = if off < 0.0 { dr - wall[a] * off } else { dr };
+            let dr = match wall {
+                Some(n_w) if n_w[a].dot(dr) < 0.0 => dr - n_w[a] * n_w[a].dot(dr),
+                _ => dr,
+            };
             *s = if lambda[a] < params.free_surface {
                 V::ZERO
             } else if lambda[a] <= params.surface_region {

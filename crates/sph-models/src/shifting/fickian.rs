@@ -10,6 +10,18 @@
 //! Near a free surface the concentration gradient points out of the fluid, so particles whose
 //! position divergence `div r_a = -sum_b V_b r_ab . grad_a W_ab` is below `surface_threshold`
 //! (about `d` inside the fluid) are not shifted. Each shift is limited to `max_shift dx`.
+//!
+//!
+//! **Walls.** With `towards_walls: false` a shift never moves a particle towards the walls
+//! within its support, as in [`DeltaPlus`](super::delta_plus): `dr_a -= n_w (n_w . dr_a)`
+//! where `n_w . dr_a < 0`, with `n_w = mu_a / |mu_a|`, `mu_a = -sum_{b wall} V_b grad_a W_ab`
+//! (this project's rule, not Lind et al.'s). Measured 2026-12-25 (docs/tradeoffs.md): on
+//! Lobovsky's dam break at 1,800 particles with mDBC walls it takes the wall-pressure noise
+//! at sensor 1 from 27.5 % to 6.71 % of `rho g H` (13.7 % without shifting), with dynamic
+//! boundary particles from 5.81 % to 6.30 %; but it moves the lid-driven cavity's centre-line
+//! `v` from 13.4 % to 20.7 % off Ghia et al. 1982 (a closed box, where the shifting then only
+//! ever pushes the fluid off the walls) and the dam-break front from 4.41 % to 4.84 % off
+//! DualSPHysics. So it is off by default: Lind et al.'s scheme, for wall loads with mDBC.
 //! Velocities and densities are not corrected to the new positions (first-order accurate in
 //! the shift, as in Lind et al.).
 
@@ -40,6 +52,14 @@ pub struct Fickian {
     /// Largest shift per step, as a fraction of `dx` (default 0.1).
     #[serde(default = "default_max_shift")]
     pub max_shift: f64,
+    /// Whether a shift may move a particle towards the walls within its support (default
+    /// true; `false` takes that part off, see [the module](self)).
+    #[serde(default = "default_towards_walls")]
+    pub towards_walls: bool,
+}
+
+fn default_towards_walls() -> bool {
+    true
 }
 
 fn default_coefficient() -> f64 {
@@ -56,6 +76,7 @@ impl Default for Fickian {
             coefficient: default_coefficient(),
             surface_threshold: None,
             max_shift: default_max_shift(),
+            towards_walls: default_towards_walls(),
         }
     }
 }
@@ -120,24 +141,36 @@ pub fn shift_particles<V: Vector, K: KernelShape>(
     let w_dx = kernel.w(props.dx);
     let limit = params.max_shift * props.dx;
     let scale = params.coefficient * props.h * clock.dt;
+    let keep_off = !params.towards_walls;
     shifts.resize(nf, V::ZERO);
     shifts
         .par_iter_mut()
         .enumerate()
         .with_min_len(256)
         .for_each(|(a, out)| {
-            let (mut grad, mut div) = (V::ZERO, 0.0);
+            let (mut grad, mut div, mut wall) = (V::ZERO, 0.0, V::ZERO);
             list.for_each(pos, a, |b, r_ab, f| {
                 let volume = mass[b] / rho[b];
                 let w = kernel.w(r_ab.length());
                 let clump = 1.0 + ANTI_CLUMP_R * (w / w_dx).powi(ANTI_CLUMP_N);
                 grad += r_ab * (volume * clump * f);
                 div -= volume * f * r_ab.length_squared();
+                if keep_off && b >= nf {
+                    wall -= r_ab * (volume * f);
+                }
             });
             *out = if div < *threshold {
                 V::ZERO
             } else {
                 let d = grad * -(scale * vel[a].length());
+                // Towards a wall, only along it (`wall`, zero unless `keep_off`, need not be
+                // normalised here).
+                let off = wall.dot(d);
+                let d = if off < 0.0 {
+                    d - wall * (off / wall.length_squared())
+                } else {
+                    d
+                };
                 let len = d.length();
                 if len > limit { d * (limit / len) } else { d }
             };
