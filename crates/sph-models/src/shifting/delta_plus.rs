@@ -22,10 +22,10 @@
 //! Sun et al. 2017 as ported to PySPH); both can be set.
 //!
 //! **Walls.** A shift never moves a particle towards the walls within its support (unless
-//! `towards_walls: true`, the scheme of Sun et al.): the part of
-//! the shift along `-n_w` (`n_w` the normal of those walls, out of them, from the kernel
-//! gradient summed over the wall particles alone; field `wall_normal`) is taken off, the part
-//! away from them and along them kept. This is this project's rule, not Sun et al.'s (their
+//! `towards_walls: true`, the scheme of Sun et al.): the part of the shift along `-n_w`
+//! (`n_w` the normal of those walls, out of them, from the kernel gradient summed over the
+//! wall particles alone; field `wall_normal`) is taken off, the part away from them and along
+//! them kept. This is this project's rule, not Sun et al.'s (their
 //! walls are ghost particles mirrored from the fluid, which answer a particle's approach; the
 //! wall particles here are fixed and do not): without it, on Lobovsky's dam break at 1,800
 //! particles with Antuono's diffusion, the wall-pressure noise at sensor 1 was 107 % of
@@ -44,13 +44,14 @@
 //! the exact conservation of momentum where it acts. At the free surface the symmetric form
 //! stays: there the negative pressure holds the surface together.
 //!
-//! Fields: `surface_lambda` (shown in frames), `surface_normal`, `wall_normal` and
-//! `shifting_gradient` (the sum of `dr`; these three internal), computed by four field terms
-//! that share one neighbour loop each evaluation (fluid particles with all their neighbours,
-//! so that walls complete a neighbourhood). The normal is Marrone et al. 2010's, the renormalised gradient of the
-//! kernel sum, where Sun et al. 2017 take the renormalised gradient of `lambda`: the same
-//! direction on a flat surface, and one neighbour loop instead of two (the second, which needs
-//! every neighbour's `lambda`, made the step 1.6 times as long; 2026-12-24).
+//! Fields: `surface_lambda` (shown in frames), `surface_normal`, `wall_normal` (not with
+//! `towards_walls: true`) and `shifting_gradient` (the sum of `dr`; the last three internal),
+//! computed by field terms that share one neighbour loop each evaluation (fluid particles
+//! with all their neighbours, so that walls complete a neighbourhood). The normal is Marrone
+//! et al. 2010's, the renormalised gradient of the kernel sum, where Sun et al. 2017 take the
+//! renormalised gradient of `lambda`: the same direction on a flat surface, and one neighbour
+//! loop instead of two (the second, which needs every neighbour's `lambda`, made the step 1.6
+//! times as long; 2026-12-24).
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;

@@ -10,7 +10,8 @@
 //! Near a free surface the concentration gradient points out of the fluid, so particles whose
 //! position divergence `div r_a = -sum_b V_b r_ab . grad_a W_ab` is below `surface_threshold`
 //! (about `d` inside the fluid) are not shifted. Each shift is limited to `max_shift dx`.
-//!
+//! Velocities and densities are not corrected to the new positions (first-order accurate in
+//! the shift, as in Lind et al.).
 //!
 //! **Walls.** With `towards_walls: false` a shift never moves a particle towards the walls
 //! within its support, as in [`DeltaPlus`](super::delta_plus): `dr_a -= n_w (n_w . dr_a)`
@@ -21,9 +22,7 @@
 //! boundary particles from 5.81 % to 6.30 %; but it moves the lid-driven cavity's centre-line
 //! `v` from 13.4 % to 20.7 % off Ghia et al. 1982 (a closed box, where the shifting then only
 //! ever pushes the fluid off the walls) and the dam-break front from 4.41 % to 4.84 % off
-//! DualSPHysics. So it is off by default: Lind et al.'s scheme, for wall loads with mDBC.
-//! Velocities and densities are not corrected to the new positions (first-order accurate in
-//! the shift, as in Lind et al.).
+//! DualSPHysics. So it is off by default (Lind et al.'s scheme); set it for wall loads with mDBC.
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
