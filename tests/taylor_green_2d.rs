@@ -1,33 +1,14 @@
 //! The Taylor-Green vortex at Re = 100 (`scenes/taylor_green_2d.ron`): the decay rate of the
-//! largest speed within 5 % of `8 pi^2 / Re` at 50 x 50 and 100 x 100
-//! (`sph_validate::cases::taylor_green`; `sph validate` adds 200 x 200). That the error falls
-//! with resolution is a known miss, tested by the ignored test below, and so is the decay of
-//! the kinetic energy (`KINETIC_MISS`), faster than the largest speed's. The rows of the
-//! transport-velocity formulation (energy within 2 %, speed within 5 % at 100 x 100) are held
-//! to their floors by the quick validation report (`crates/sph-cli/tests/validate.rs`), which
-//! runs them with the same floors at both levels; a test here would run the same 80 s again.
+//! largest speed within 5 % of `8 pi^2 / Re` at 50 x 50 and 100 x 100, and the kinetic
+//! energy's error falling from 50 to 100 (`sph_validate::cases::taylor_green`; `sph validate`
+//! adds 200 x 200). Those checks, and the transport-velocity rows (energy within 2 %, speed
+//! within 5 % at 100 x 100), are held to their floors by the quick validation report
+//! (`crates/sph-cli/tests/validate.rs`): its quick level runs the same resolutions with the same
+//! floors, so a test here would run the same 340 s again. That the speed's error falls with
+//! resolution is a known miss, tested by the ignored test below, and so is the decay of the
+//! kinetic energy (`KINETIC_MISS`), faster than the largest speed's.
 
 use sph_validate::cases::taylor_green::{KINETIC_METRIC, at};
-
-#[test]
-#[cfg_attr(
-    debug_assertions,
-    ignore = "validation run: about two minutes in release mode, far longer in debug"
-)]
-fn the_vortex_decays_at_the_viscous_rate() {
-    let mut out = at(&[50, 100], sph_validate::Level::Full);
-    // Each resolution is held to its floor, and the kinetic energy's error must fall from 50
-    // to 100; the speed's trend from 50 to 100 is a known miss (its two errors are of the
-    // size of their sensitivity to round-off, see its reason), and so is the kinetic
-    // energy's decay at each resolution (the last test).
-    out.checks.retain(|c| c.known_miss.is_none());
-    assert_eq!(
-        out.checks.len(),
-        3,
-        "one decay-rate check per resolution and the energy's trend"
-    );
-    out.assert_passed();
-}
 
 #[test]
 #[ignore = "misses: the error does not fall from 50 to 200 (+2.10 % at 50 x 50, -1.59 % at \
@@ -35,7 +16,7 @@ fn the_vortex_decays_at_the_viscous_rate() {
             2026-12-15): with h/dx fixed the SPH error does not vanish as dx falls; about \
             fifteen minutes"]
 fn the_decay_error_falls_from_50_to_200_particles_per_side() {
-    let mut out = at(&[50, 100, 200], sph_validate::Level::Full);
+    let mut out = at(&[50, 100, 200]);
     out.checks.retain(|c| c.metric != KINETIC_METRIC);
     out.checks.iter_mut().for_each(|c| c.known_miss = None);
     out.assert_passed();
@@ -48,7 +29,7 @@ fn the_decay_error_falls_from_50_to_200_particles_per_side() {
             dx^0.5, the dissipation of particle disorder (see `KINETIC_MISS`); about two \
             minutes"]
 fn the_kinetic_energy_decays_at_the_viscous_rate() {
-    let mut out = at(&[50, 100], sph_validate::Level::Full);
+    let mut out = at(&[50, 100]);
     out.checks.retain(|c| c.metric == KINETIC_METRIC);
     assert_eq!(out.checks.len(), 2, "one energy check per resolution");
     out.checks.iter_mut().for_each(|c| c.known_miss = None);

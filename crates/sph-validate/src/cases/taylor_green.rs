@@ -98,19 +98,20 @@ pub fn resolutions(level: Level) -> &'static [usize] {
 }
 
 /// The case: one check per resolution of the largest speed's decay against the 5 % floor
-/// (doubled at the quick level) and one of the kinetic energy's (a known miss,
+/// (at both levels: each resolution is held to the floor of the issue, and the quick level
+/// runs 50 and 100 per side, as the full one) and one of the kinetic energy's (a known miss,
 /// [`KINETIC_MISS`]); one that the speed's error falls from the coarsest to the finest, a
 /// known miss (from 50 to 200 the error changes sign between 50 and 100 and is as large at
 /// 200 as at 50, and at 50 and 100 both errors are of the size of their sensitivity to
 /// round-off); and one that the energy's error falls.
 pub fn run(level: Level) -> Outcome {
-    let mut out = at(resolutions(level), level);
+    let mut out = at(resolutions(level));
     out.checks.extend(transport_velocity());
     out
 }
 
 /// The case at the given resolutions (particles per side, coarsest first).
-pub fn at(sides: &[usize], level: Level) -> Outcome {
+pub fn at(sides: &[usize]) -> Outcome {
     let mut checks = vec![];
     let mut curves = vec![];
     let mut energies = vec![];
@@ -129,7 +130,7 @@ pub fn at(sides: &[usize], level: Level) -> Outcome {
             method: format!("{n} x {n}"),
             metric: metric.into(),
             value: percent(error.abs()),
-            floor: Floor::Below(percent(level.analytic_floor(0.05))),
+            floor: Floor::Below(percent(0.05)),
             unit: "%",
             known_miss: None,
             wall_seconds,
