@@ -1,0 +1,28 @@
+//! The cross-crate tests, one module per file of `tests/` (each file's own doc says what it
+//! holds), built as one test binary: every file instantiates the generic solver, and as
+//! separate binaries each compiled it again (about 490 s of the 787 s a fresh-clone test
+//! build took on 2 cores, 2026-12-25). `tests/memory.rs` stays a binary of its own: it
+//! installs a counting global allocator. nextest runs each test in a process of its own
+//! either way.
+
+mod boundaries;
+mod checkpoint;
+mod component_sync;
+mod conservation;
+mod couette_2d;
+mod dam_break_2d;
+mod delta_plus;
+mod density_diffusion;
+mod fields;
+mod hydrostatic_2d;
+mod layers;
+mod lid_driven_cavity_2d;
+mod lobovsky_2d;
+mod pair_symmetry;
+mod poiseuille_2d;
+mod scene_format_doc;
+mod taylor_green_2d;
+mod thread_count;
+mod transport_velocity;
+mod two_layer_hydrostatic_2d;
+mod wall_sensors;
