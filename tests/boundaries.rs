@@ -489,3 +489,156 @@ struct Floor {
     /// the hydrostatic pressure at its depth.
     layers: [f64; 3],
 }
+
+/// The amplitude and period of the shaken floor of
+/// [`generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it`].
+const SHAKE: (DVec2, f64) = (DVec2::new(1e-4, 5e-5), 0.004);
+
+/// The fluid pressure that test sets: the hydrostatic field of its effective gravity
+/// `g_eff`, `p = p0 + rho0 g_eff . (x - (0, 0.5))`.
+fn rigid_body_pressure(x: DVec2, g_eff: DVec2) -> f64 {
+    1e4 + 1000.0 * g_eff.dot(x - DVec2::new(0.0, 0.5))
+}
+
+/// The effective gravity `g - a(t)` of the shaken floor at `t`.
+fn shaken_gravity(t: f64) -> DVec2 {
+    let (amplitude, period) = SHAKE;
+    let omega = 2.0 * std::f64::consts::PI / period;
+    DVec2::new(0.0, -9.81) + amplitude * (omega * omega * (omega * t).sin())
+}
+
+/// What [`Shaker`] saw in the force set of the last evaluation: the time the walls stood
+/// at, the fluid count, every position and pressure.
+#[derive(bevy_ecs::prelude::Resource, Default)]
+struct Shaken(Option<(f64, usize, Vec<DVec2>, Vec<f64>)>);
+
+/// A user model that, before the generalised walls extrapolate, sets the fluid to the
+/// pressure field of a fluid moving with the shaken floor ([`rigid_body_pressure`], density
+/// `rho0`), and records the walls' pressures in the force set.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Shaker;
+
+impl Model for Shaker {
+    const NAME: &'static str = "Shaker";
+    const SLOT: Slot = Slot::Force;
+    const HAS_PARAMS: bool = false;
+    fn build<V: Vector>(&self, b: &mut SimBuilder<V>) -> Result<(), BuildError> {
+        use bevy_ecs::schedule::IntoScheduleConfigs;
+        use sph_models::boundary::generalized_wall::extrapolate_wall_state;
+        b.insert_resource(Shaken::default());
+        b.add_systems(
+            SphSet::Boundaries,
+            set_rigid_body_pressure::<V>
+                .before(extrapolate_wall_state::<V, sph_core::kernel::WendlandC2>),
+        );
+        b.add_systems(SphSet::Forces, record_pressures::<V>);
+        Ok(())
+    }
+}
+
+fn two<V: Vector>(v: &V) -> DVec2 {
+    let c = v.to_array3();
+    DVec2::new(c[0], c[1])
+}
+
+fn set_rigid_body_pressure<V: Vector>(
+    mut parts: bevy_ecs::prelude::ResMut<Particles<V>>,
+    clock: bevy_ecs::prelude::Res<sph_core::clock::SimClock>,
+) {
+    let g_eff = shaken_gravity(clock.time + 0.5 * clock.dt);
+    let p = &mut *parts;
+    for f in 0..p.n_fluid {
+        p.p[f] = rigid_body_pressure(two(&p.pos[f]), g_eff);
+        p.rho[f] = 1000.0;
+    }
+}
+
+fn record_pressures<V: Vector>(
+    parts: bevy_ecs::prelude::Res<Particles<V>>,
+    clock: bevy_ecs::prelude::Res<sph_core::clock::SimClock>,
+    mut seen: bevy_ecs::prelude::ResMut<Shaken>,
+) {
+    seen.0 = Some((
+        clock.time + 0.5 * clock.dt,
+        parts.n_fluid,
+        parts.pos.iter().map(two).collect(),
+        parts.p.clone(),
+    ));
+}
+
+/// Adami, Hu & Adams 2012, eq. 27: a generalised wall takes the pressure
+/// `(sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf) / sum_f W_wf`, so that in a fluid
+/// moving with an accelerating wall (hydrostatic in its effective gravity `g - a_w`, linear in
+/// space) each wall particle takes the pressure of that field at its own position, exactly.
+/// A floor shaken at 250 Hz with an amplitude of (0.1, 0.05) mm, at a quarter period (its
+/// acceleration about (-247, -123) m/s^2): every floor particle within reach of the water
+/// reads the field to 1e-6 of `rho0 |g - a_w| L` (measured: 22 particles, largest error
+/// 2.9e-11 Pa of 2.7e5); with `a_w` left out (tried, then restored) one is 3.07e4 Pa off and
+/// the test fails.
+#[test]
+fn generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it() {
+    let mut registry = sph_tests::registry();
+    registry.register::<Shaker>();
+    let (amplitude, period) = SHAKE;
+    let text = format!(
+        r#"(
+        dimension: 2,
+        resolution: (dx: 0.05, h_factor: 1.3),
+        kernel: WendlandC2,
+        materials: [(name: "fluid", density: 1000.0, sound_speed: Fixed(50.0))],
+        gravity: [0.0, -9.81],
+        tank: (min: [0.0, 0.0], max: [1.0, 1.0], open_top: true),
+        blocks: [Box(min: [0.3, 0.3], max: [0.7, 0.5])],
+        walls: [Box(min: [0.2, 0.1], max: [0.8, 0.3],
+                    motion: Sinusoidal(amplitude: [{}, {}], period: {period}))],
+        density: Summation,
+        forces: [Shaker],
+        boundaries: [GeneralizedWall(layers: 3)],
+        integrator: Euler,
+        time_step: Fixed(dt: 1e-4),
+        end_time: 1e-3,
+    )"#,
+        amplitude.x, amplitude.y
+    );
+    let scene = sph_scene::parse_str(&text, Path::new("shaken.ron"), &registry)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let opts = sph_scene::BuildOptions {
+        run_dir: None,
+        registry: Some(registry),
+    };
+    let mut sim = sph_scene::build_dim::<DVec2>(&scene, &opts).unwrap();
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    let (t, nf, pos, p) = sim
+        .world()
+        .resource::<Shaken>()
+        .0
+        .clone()
+        .expect("observed");
+    let g_eff = shaken_gravity(t);
+    assert!(
+        g_eff.x > 200.0 && g_eff.y > 100.0,
+        "at t = {t} s the floor accelerates hard: g - a_w = {g_eff}"
+    );
+    let reach = 2.0 * 1.3 * 0.05;
+    let scale = 1000.0 * g_eff.length();
+    let (mut checked, mut worst) = (0, 0.0f64);
+    for w in nf..pos.len() {
+        let x = pos[w];
+        let near = (0..nf).any(|f| pos[f].distance(x) < reach * 0.999);
+        if !near {
+            continue;
+        }
+        assert!(x.y > 0.05, "only the shaken floor is within reach: {x}");
+        checked += 1;
+        let error = (p[w] - rigid_body_pressure(x, g_eff)).abs();
+        worst = worst.max(error);
+    }
+    println!("{checked} floor particles near the water; largest error {worst:.3e} Pa");
+    assert!(checked >= 20, "{checked} floor particles near the water");
+    assert!(
+        worst < 1e-6 * scale,
+        "a floor particle is {worst} Pa off the rigid-body pressure (scale {scale} Pa)"
+    );
+}

@@ -15,12 +15,16 @@ use crate::particles::Particles;
 use crate::vector::Vector;
 use bevy_ecs::prelude::*;
 
-/// A prescribed motion: displacement from the initial position and velocity at time `t`.
+/// A prescribed motion: displacement from the initial position, velocity and acceleration at
+/// time `t`.
 pub trait WallMotionFn<V: Vector>: Send + Sync + 'static {
     /// Displacement at `t` (zero at the start for a wall that starts where it is built).
     fn displacement(&self, t: f64) -> V;
     /// Velocity at `t`.
     fn velocity(&self, t: f64) -> V;
+    /// Acceleration at `t` (the generalised walls carry the pressure into an accelerating
+    /// wall with `g - a_w`).
+    fn acceleration(&self, t: f64) -> V;
 }
 
 /// The motion of a wall particle: an index into [`WallMotions`] and its initial position.
@@ -48,6 +52,12 @@ impl<V: Vector> WallMotions<V> {
     /// now by this shift (the motions are translations).
     pub fn displacement(&self, motion: u16, clock: &SimClock) -> V {
         self.0[usize::from(motion)].displacement(Self::placement_time(clock))
+    }
+
+    /// The acceleration of motion `motion` during the step under way (at the time the walls
+    /// stand at, [`Self::placement_time`]).
+    pub fn acceleration(&self, motion: u16, clock: &SimClock) -> V {
+        self.0[usize::from(motion)].acceleration(Self::placement_time(clock))
     }
 }
 

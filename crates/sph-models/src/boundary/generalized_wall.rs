@@ -9,7 +9,9 @@
 //! (no-slip) or `v_w = sum_f v_f W_wf / sum_f W_wf` (free-slip: no shear with the wall).
 //!
 //! `v_wall` is the wall particle's own velocity (zero, or that of its prescribed motion, see
-//! [`crate::motion`]); the wall acceleration `a_w` is neglected. The ghost velocities `v_w`
+//! [`crate::motion`]), `a_w` the acceleration of its prescribed motion (zero for a still wall
+//! or one moving at constant velocity; in an accelerating tank it carries the pressure of the
+//! fluid's effective gravity `g - a_w` into the wall). The ghost velocities `v_w`
 //! live in a field of their own, `ghost_velocity`, which the walls show the pair terms in place
 //! of their own velocities from the [`Boundaries`](SphSet::Boundaries) set of each evaluation
 //! to its [`Constraints`](SphSet::Constraints) set ([`Particles::pair_velocity`]): the density
@@ -24,9 +26,12 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_core::builder::{Gravity, SimBuilder};
+use sph_core::clock::SimClock;
+use sph_core::components::ArrayIndex;
 use sph_core::field::{Column, Field, FieldDecl};
 use sph_core::kernel::{Kernel, KernelShape};
 use sph_core::model::{BuildError, Model, ParamError, Slot};
+use sph_core::motion::{WallMotion, WallMotions};
 use sph_core::neighbours::NeighbourList;
 use sph_core::particles::Particles;
 use sph_core::schedule::SphSet;
@@ -86,6 +91,9 @@ pub struct WallExtrapolation<V: Vector> {
     pub ghost: Column<V>,
     /// Pressure and velocity of each wall particle, before they are written.
     states: Vec<(f64, V)>,
+    /// The effective gravity `g - a_w` of each wall particle, in a scene with moving walls
+    /// (empty otherwise: every wall then takes `g`).
+    gravity: Vec<V>,
 }
 
 impl Model for GeneralizedWall {
@@ -112,6 +120,7 @@ impl Model for GeneralizedWall {
             slip: self.slip,
             ghost,
             states: Vec::new(),
+            gravity: Vec::new(),
         });
         b.declare_access(
             Self::NAME,
@@ -126,6 +135,14 @@ impl Model for GeneralizedWall {
     }
 }
 
+/// The prescribed motions (present in a scene with moving walls), the clock they are
+/// evaluated at, and each moving wall particle's slot and motion.
+pub type MovingWalls<'w, 's, V> = (
+    Option<Res<'w, WallMotions<V>>>,
+    Res<'w, SimClock>,
+    Query<'w, 's, (&'static ArrayIndex, &'static WallMotion<V>)>,
+);
+
 /// Sets every wall particle's pressure, density and ghost velocity from the fluid near it,
 /// copies the fluid's velocities into the ghost-velocity column, and shows that column to the
 /// pair terms.
@@ -135,6 +152,7 @@ pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
     kernel: Res<Kernel<K>>,
     gravity: Res<Gravity<V>>,
     mut wall: ResMut<WallExtrapolation<V>>,
+    (motions, clock, moving): MovingWalls<V>,
 ) {
     let p = &mut *parts;
     let nf = p.n_fluid;
@@ -145,8 +163,17 @@ pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
         slip,
         ghost,
         states,
+        gravity: effective,
     } = &mut *wall;
     let (eos, slip, ghost) = (*eos, *slip, *ghost);
+    if let Some(motions) = motions {
+        effective.clear();
+        effective.resize(p.len() - nf, g);
+        for (slot, m) in &moving {
+            effective[slot.0 as usize - nf] = g - motions.acceleration(m.motion, &clock);
+        }
+    }
+    let effective = &effective[..];
     // The fluid state is read while the wall states are computed, then they are written.
     states.resize(p.len() - nf, (0.0, V::ZERO));
     states
@@ -166,6 +193,7 @@ pub fn extrapolate_wall_state<V: Vector, K: KernelShape>(
                 }
             });
             *out = if sw > 0.0 {
+                let g = effective.get(i).copied().unwrap_or(g);
                 let pressure = (sp + g.dot(srho_r)) / sw;
                 let mean = sv * (1.0 / sw);
                 let v = match slip {

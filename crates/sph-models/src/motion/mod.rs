@@ -40,4 +40,7 @@ impl<V: Vector> WallMotionFn<V> for Steady<V> {
     fn velocity(&self, _t: f64) -> V {
         self.0
     }
+    fn acceleration(&self, _t: f64) -> V {
+        V::ZERO
+    }
 }

@@ -8,7 +8,7 @@ use sph_core::motion::WallMotionFn;
 use sph_core::vector::Vector;
 
 /// An oscillating wall (a piston, a wave paddle): `x = x0 + A sin(2 pi t / T)`,
-/// `v = A (2 pi / T) cos(2 pi t / T)`.
+/// `v = A (2 pi / T) cos(2 pi t / T)`, `a = -A (2 pi / T)^2 sin(2 pi t / T)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sinusoidal {
@@ -29,6 +29,9 @@ impl<V: Vector> WallMotionFn<V> for Oscillation<V> {
     }
     fn velocity(&self, t: f64) -> V {
         self.amplitude * (self.omega * (self.omega * t).cos())
+    }
+    fn acceleration(&self, t: f64) -> V {
+        self.amplitude * (-self.omega * self.omega * (self.omega * t).sin())
     }
 }
 
@@ -55,7 +58,7 @@ mod tests {
     use glam::DVec2;
 
     #[test]
-    fn the_sinusoidal_velocity_is_the_derivative_of_its_displacement() {
+    fn the_sinusoidal_velocity_and_acceleration_are_the_derivatives_of_its_displacement() {
         let m = Oscillation {
             amplitude: DVec2::new(0.1, 0.0),
             omega: 3.0,
@@ -64,6 +67,8 @@ mod tests {
             let h = 1e-6;
             let fd = (m.displacement(t + h) - m.displacement(t - h)) * (0.5 / h);
             assert!((fd - m.velocity(t)).length() < 1e-8);
+            let fd = (m.velocity(t + h) - m.velocity(t - h)) * (0.5 / h);
+            assert!((fd - m.acceleration(t)).length() < 1e-7);
         }
         assert_eq!(m.displacement(0.0), DVec2::ZERO);
     }
