@@ -143,17 +143,11 @@ fn observe<V: Vector>(
     parts: bevy_ecs::prelude::Res<Particles<V>>,
     mut seen: bevy_ecs::prelude::ResMut<Seen>,
 ) {
-    {
-        let two = |v: &V| {
-            let c = v.to_array3();
-            DVec2::new(c[0], c[1])
-        };
-        seen.0 = Some((
-            parts.n_fluid,
-            parts.vel.iter().map(two).collect(),
-            parts.pair_velocity().iter().map(two).collect(),
-        ));
-    }
+    seen.0 = Some((
+        parts.n_fluid,
+        parts.vel.iter().map(two).collect(),
+        parts.pair_velocity().iter().map(two).collect(),
+    ));
 }
 
 /// The generalised walls' ghost velocities (Adami et al. 2012, eq. 22-23) live in a column of
@@ -536,6 +530,7 @@ impl Model for Shaker {
     }
 }
 
+/// The first two components of a vector of either dimension.
 fn two<V: Vector>(v: &V) -> DVec2 {
     let c = v.to_array3();
     DVec2::new(c[0], c[1])
