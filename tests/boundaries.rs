@@ -526,7 +526,29 @@ impl Model for Shaker {
                 .before(extrapolate_wall_state::<V, sph_core::kernel::WendlandC2>),
         );
         b.add_systems(SphSet::Forces, record_pressures::<V>);
+        // The same field at the end of the step, where the wall-pressure gauges sample.
+        b.add_systems(
+            SphSet::Output,
+            set_sampled_pressure::<V>.before(
+                sph_models::probes::wall_pressure::sample_wall_pressure::<
+                    V,
+                    sph_core::kernel::WendlandC2,
+                >,
+            ),
+        );
         Ok(())
+    }
+}
+
+fn set_sampled_pressure<V: Vector>(
+    mut parts: bevy_ecs::prelude::ResMut<Particles<V>>,
+    clock: bevy_ecs::prelude::Res<sph_core::clock::SimClock>,
+) {
+    let g_eff = shaken_gravity(clock.time);
+    let p = &mut *parts;
+    for f in 0..p.n_fluid {
+        p.p[f] = rigid_body_pressure(two(&p.pos[f]), g_eff);
+        p.rho[f] = 1000.0;
     }
 }
 
@@ -570,8 +592,11 @@ fn record_pressures<V: Vector>(
 /// reads the field to 1e-6 of `rho0 |g - a_w| L` (measured: 22 particles, largest error
 /// 2.9e-11 Pa of 2.7e5); with `a_w` left out (tried, then restored) one is 3.07e4 Pa off and
 /// the test fails.
-#[test]
-fn generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it() {
+/// The shaken floor of [`generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it`]
+/// (a `Box` wall solid from y = 0.1 to 0.3 under water from 0.3 to 0.5), with the fluid set to
+/// the rigid-body pressure field by [`Shaker`] and a `WallPressure` gauge on the floor's top
+/// face at x = 0.5, sampled every step; built and run 10 steps (to t = 1 ms, a quarter period).
+fn shaken_floor() -> sph_core::simulation::Simulation<DVec2> {
     let mut registry = sph_tests::registry();
     registry.register::<Shaker>();
     let (amplitude, period) = SHAKE;
@@ -592,6 +617,7 @@ fn generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it() {
         integrator: Euler,
         time_step: Fixed(dt: 1e-4),
         end_time: 1e-3,
+        probes: [WallPressure(name: "shaken", at: [0.5, 0.3], normal: [0.0, 1.0], every: 1e-4)],
     )"#,
         amplitude.x, amplitude.y
     );
@@ -605,6 +631,12 @@ fn generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it() {
     for _ in 0..10 {
         sim.step().unwrap();
     }
+    sim
+}
+
+#[test]
+fn generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it() {
+    let sim = shaken_floor();
     let (t, nf, pos, p) = sim
         .world()
         .resource::<Shaken>()
@@ -635,5 +667,51 @@ fn generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it() {
     assert!(
         worst < 1e-6 * scale,
         "a floor particle is {worst} Pa off the rigid-body pressure (scale {scale} Pa)"
+    );
+}
+
+/// A `WallPressure` gauge on a shaken floor carries each fluid particle's pressure to the face
+/// with the floor's effective gravity `g - a_w(t)`, as the generalised walls do (Adami et al.
+/// 2012, eq. 27): in water moving with the floor (its pressure the hydrostatic field of
+/// `g - a_w`, set at each sampling time by [`Shaker`]) the gauge, riding with the floor, reads
+/// that field at its own place on the face, `(0.5, 0.3) + d(t)`, at every sample (measured:
+/// largest error 1.5e-11 Pa over the 11 samples, of readings from 1.2e4 to 1.1e5 Pa, with
+/// `|a_w|` up to 275.9 m/s^2); with `g` alone (tried, then restored) the gauge is 3.78e3 Pa
+/// off and the test fails.
+#[test]
+fn a_gauge_on_an_accelerating_floor_carries_the_pressure_with_its_effective_gravity() {
+    let sim = shaken_floor();
+    let rows = sph_validate::support::series(
+        sim.world().resource::<sph_core::probes::ProbeLog>(),
+        "shaken",
+    );
+    assert_eq!(
+        rows.len(),
+        11,
+        "a sample at the start and after each of the 10 steps: {rows:?}"
+    );
+    let (amplitude, period) = SHAKE;
+    let omega = 2.0 * std::f64::consts::PI / period;
+    let mut worst = 0.0f64;
+    for row in rows {
+        let (t, p) = (row[0], row[1]);
+        let at = DVec2::new(0.5, 0.3) + amplitude * (omega * t).sin();
+        let expected = rigid_body_pressure(at, shaken_gravity(t));
+        worst = worst.max((p - expected).abs());
+    }
+    let last = rows.last().unwrap();
+    let a_w = shaken_gravity(last[0]) - DVec2::new(0.0, -9.81);
+    println!(
+        "largest gauge error {worst:.3e} Pa; |a_w| = {:.1} m/s^2 at t = {} s",
+        a_w.length(),
+        last[0]
+    );
+    assert!(
+        a_w.length() > 250.0,
+        "the floor accelerates hard at the end: {a_w}"
+    );
+    assert!(
+        worst < 1e-9 * 1e4,
+        "the gauge is {worst} Pa off the pressure of the water moving with the floor"
     );
 }

@@ -17,9 +17,11 @@
 //!
 //! A gauge on a face of a moving solid (one with a `motion`) moves with it: at a sampling time
 //! `t` its points are where they were put plus the solid's displacement `d(t)` (the motions
-//! are translations). The hydrostatic carry then uses `g` alone, the wall's acceleration
-//! neglected as the generalised walls neglect it (it changes the reading by
-//! `rho |a_w| |x_s - x_f|`, `|x_s - x_f| < 2h`).
+//! are translations), and the hydrostatic carry uses the effective gravity of the accelerating
+//! wall, `g - a_w(t)` in place of `g`, as the generalised walls carry the pressure into an
+//! accelerating wall (Adami et al. 2012, eq. 27): in water moving with a shaken wall the
+//! reading is then the pressure of that water at the face (without `a_w` it would be off by
+//! up to `rho |a_w| 2h`).
 
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -332,15 +334,20 @@ pub fn sample_wall_pressure<V: Vector, K: KernelShape>(
             continue;
         }
         let grid = current_grid(grid, &mut built, &shared, &parts.pos);
-        // Where the solid the gauge is set in has moved it to.
-        let shift = match (t.motion, &motions) {
-            (Some(m), Some(motions)) => motions.0[usize::from(m)].displacement(clock.time),
-            _ => V::ZERO,
+        // Where the solid the gauge is set in has moved it to, and the effective gravity
+        // `g - a_w` of its accelerating face.
+        let (shift, g) = match (t.motion, &motions) {
+            (Some(m), Some(motions)) => {
+                let motion = &motions.0[usize::from(m)];
+                let a_w = motion.acceleration(clock.time);
+                (motion.displacement(clock.time), gravity.0 - a_w)
+            }
+            _ => (V::ZERO, gravity.0),
         };
         let sum: f64 = t
             .points
             .iter()
-            .map(|&x| face_pressure(&parts, grid, &kernel, gravity.0, (x + shift, t.normal)))
+            .map(|&x| face_pressure(&parts, grid, &kernel, g, (x + shift, t.normal)))
             .sum();
         let p = sum / t.points.len() as f64;
         log.series[t.series].rows.push(vec![clock.time, p]);
