@@ -457,7 +457,16 @@ impl<V: Vector> NeighbourGrid<V> {
     }
 
     /// [`Self::for_each_near`] with wrapped cells and nearest images: each axis visits its
-    /// distinct neighbouring cells (fewer when a period holds few cells).
+    /// distinct neighbouring cells in increasing index order (fewer when a period holds few
+    /// cells).
+    ///
+    /// Where every periodic axis holds at least `2 reach + 1` cells, each neighbouring cell is
+    /// reached at one offset from `a`'s cell, so one image shift serves all its particles: the
+    /// pair vector is `x_a - x_b` plus the cell's shift (`+L` on the axes where the cell was
+    /// reached by wrapping below the period, `-L` above), the very operation
+    /// [`Periodicity::nearest`] does for a neighbour (its image within the radius is the
+    /// only one within half a period), and the cells of a row that share a shift are one run
+    /// of particles. Otherwise the nearest image is taken candidate by candidate.
     fn for_each_near_periodic(
         &self,
         pos: &[V],
@@ -467,48 +476,105 @@ impl<V: Vector> NeighbourGrid<V> {
         mut f: impl FnMut(usize, V, f64),
     ) {
         let r2max = self.radius * self.radius;
-        // At most 2 reach + 1 = 5 cells per axis (cells are at least half the radius).
-        let axis_cells = |axis: usize| -> ([usize; 5], usize) {
-            let n = self.dims[axis];
+        let per = self.periodicity;
+        // The cells along `axis`, in increasing order, each with the image shift of its
+        // particles, and whether each cell was reached at one offset only.
+        let axis_cells = |axis: usize| -> ([(usize, f64); 5], usize, bool) {
+            let mut out = [(0, 0.0); 5];
             if axis >= V::DIM {
-                return ([0; 5], 1);
+                return (out, 1, true);
             }
+            let n = self.dims[axis];
             let r = self.reach[axis];
-            let mut out = [0; 5];
-            if self.periodicity.is_periodic(axis) {
+            if per.is_periodic(axis) {
+                let l = per.length[axis];
                 let mut k = 0;
                 for d in 0..=2 * r {
-                    let cand = (c[axis] + n * (r + 1) + d - r) % n;
-                    if !out[..k].contains(&cand) {
-                        out[k] = cand;
+                    // The cell `offset` cells along from `a`'s, wrapped into the period.
+                    let offset = c[axis] as isize + d as isize - r as isize;
+                    let cand = offset.rem_euclid(n as isize) as usize;
+                    // Reached below the period: b's image lies a period lower (and above, higher).
+                    let shift = if offset < 0 {
+                        l
+                    } else if offset >= n as isize {
+                        -l
+                    } else {
+                        0.0
+                    };
+                    if !out[..k].iter().any(|(cell, _)| *cell == cand) {
+                        out[k] = (cand, shift);
                         k += 1;
                     }
                 }
-                out[..k].sort_unstable();
-                (out, k)
+                out[..k].sort_unstable_by_key(|(cell, _)| *cell);
+                (out, k, n > 2 * r)
             } else {
                 let lo = c[axis].saturating_sub(r);
                 let hi = (c[axis] + r).min(n - 1);
                 for (k, v) in (lo..=hi).enumerate() {
-                    out[k] = v;
+                    out[k] = (v, 0.0);
                 }
-                (out, hi - lo + 1)
+                (out, hi - lo + 1, true)
             }
         };
-        let (xs, nx) = axis_cells(0);
-        let (ys, ny) = axis_cells(1);
-        let (zs, nz) = axis_cells(2);
-        for &cz in &zs[..nz] {
-            for &cy in &ys[..ny] {
-                for &cx in &xs[..nx] {
-                    let cell = self.cell_index([cx, cy, cz]);
-                    let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
+        let (xs, nx, x_once) = axis_cells(0);
+        let (ys, ny, y_once) = axis_cells(1);
+        let (zs, nz, z_once) = axis_cells(2);
+        if !(x_once && y_once && z_once) {
+            for &(cz, _) in &zs[..nz] {
+                for &(cy, _) in &ys[..ny] {
+                    for &(cx, _) in &xs[..nx] {
+                        let cell = self.cell_index([cx, cy, cz]);
+                        let range =
+                            self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
+                        for &b in &self.sorted[range] {
+                            let b = b as usize;
+                            if b == a {
+                                continue;
+                            }
+                            let r_ab = per.nearest(x_a - pos[b]);
+                            let r2 = r_ab.length_squared();
+                            if r2 < r2max {
+                                f(b, r_ab, r2);
+                            }
+                        }
+                    }
+                }
+            }
+            return;
+        }
+        // The runs of consecutive cells along x that share a shift (at most two).
+        let mut runs = [(0, 0, 0.0); 2];
+        let mut n_runs = 0;
+        for &(cx, sx) in &xs[..nx] {
+            if n_runs > 0 && runs[n_runs - 1].1 + 1 == cx && runs[n_runs - 1].2 == sx {
+                runs[n_runs - 1].1 = cx;
+            } else {
+                runs[n_runs] = (cx, cx, sx);
+                n_runs += 1;
+            }
+        }
+        for &(cz, sz) in &zs[..nz] {
+            for &(cy, sy) in &ys[..ny] {
+                for &(x0, x1, sx) in &runs[..n_runs] {
+                    let shift = [sx, sy, sz];
+                    let first = self.cell_index([x0, cy, cz]);
+                    let last = self.cell_index([x1, cy, cz]);
+                    let range = self.cell_start[first] as usize..self.cell_start[last + 1] as usize;
+                    let shifted = shift.iter().any(|s| *s != 0.0);
                     for &b in &self.sorted[range] {
                         let b = b as usize;
                         if b == a {
                             continue;
                         }
-                        let r_ab = self.periodicity.nearest(x_a - pos[b]);
+                        let mut r_ab = x_a - pos[b];
+                        if shifted {
+                            for (axis, s) in shift.iter().enumerate().take(V::DIM) {
+                                if *s != 0.0 {
+                                    r_ab.set(axis, r_ab.get(axis) + s);
+                                }
+                            }
+                        }
                         let r2 = r_ab.length_squared();
                         if r2 < r2max {
                             f(b, r_ab, r2);
@@ -958,18 +1024,19 @@ mod tests {
         }
     }
 
-    /// Pairs within `radius` by the nearest image, with their pair vectors, by brute force.
+    /// Pairs within `radius` by the nearest image, with the bits of their pair vectors, by
+    /// brute force.
     fn brute_periodic(
         pos: &[DVec3],
         radius: f64,
         per: &Periodicity,
-    ) -> Vec<(usize, usize, [i64; 3])> {
+    ) -> Vec<(usize, usize, [u64; 3])> {
         let mut out = vec![];
         for a in 0..pos.len() {
             for b in 0..pos.len() {
                 let r = per.nearest(pos[a] - pos[b]);
                 if a != b && r.length_squared() < radius * radius {
-                    out.push((a, b, r.to_array().map(|x| (x * 1e9).round() as i64)));
+                    out.push((a, b, r.to_array().map(f64::to_bits)));
                 }
             }
         }
@@ -994,7 +1061,7 @@ mod tests {
             let mut got = vec![];
             for a in 0..pos.len() {
                 g.for_each_neighbour(&pos, a, |b, r, _| {
-                    got.push((a, b, r.to_array().map(|x| (x * 1e9).round() as i64)));
+                    got.push((a, b, r.to_array().map(f64::to_bits)));
                 });
             }
             got.sort();
