@@ -583,15 +583,6 @@ fn record_pressures<V: Vector>(
     ));
 }
 
-/// Adami, Hu & Adams 2012, eq. 27: a generalised wall takes the pressure
-/// `(sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf) / sum_f W_wf`, so that in a fluid
-/// moving with an accelerating wall (hydrostatic in its effective gravity `g - a_w`, linear in
-/// space) each wall particle takes the pressure of that field at its own position, exactly.
-/// A floor shaken at 250 Hz with an amplitude of (0.1, 0.05) mm, at a quarter period (its
-/// acceleration about (-247, -123) m/s^2): every floor particle within reach of the water
-/// reads the field to 1e-6 of `rho0 |g - a_w| L` (measured: 22 particles, largest error
-/// 2.9e-11 Pa of 2.7e5); with `a_w` left out (tried, then restored) one is 3.07e4 Pa off and
-/// the test fails.
 /// The shaken floor of [`generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it`]
 /// (a `Box` wall solid from y = 0.1 to 0.3 under water from 0.3 to 0.5), with the fluid set to
 /// the rigid-body pressure field by [`Shaker`] and a `WallPressure` gauge on the floor's top
@@ -634,6 +625,15 @@ fn shaken_floor() -> sph_core::simulation::Simulation<DVec2> {
     sim
 }
 
+/// Adami, Hu & Adams 2012, eq. 27: a generalised wall takes the pressure
+/// `(sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf) / sum_f W_wf`, so that in a fluid
+/// moving with an accelerating wall (hydrostatic in its effective gravity `g - a_w`, linear in
+/// space) each wall particle takes the pressure of that field at its own position, exactly.
+/// A floor shaken at 250 Hz with an amplitude of (0.1, 0.05) mm, at a quarter period (its
+/// acceleration about (-247, -123) m/s^2): every floor particle within reach of the water
+/// reads the field to 1e-6 of `rho0 |g - a_w| L` (measured: 22 particles, largest error
+/// 2.9e-11 Pa of 2.7e5); with `a_w` left out (tried, then restored) one is 3.07e4 Pa off and
+/// the test fails.
 #[test]
 fn generalized_walls_carry_the_pressure_of_an_accelerating_floor_into_it() {
     let sim = shaken_floor();
@@ -700,7 +700,7 @@ fn a_gauge_on_an_accelerating_floor_carries_the_pressure_with_its_effective_grav
         worst = worst.max((p - expected).abs());
     }
     let last = rows.last().unwrap();
-    let a_w = shaken_gravity(last[0]) - DVec2::new(0.0, -9.81);
+    let a_w = DVec2::new(0.0, -9.81) - shaken_gravity(last[0]);
     println!(
         "largest gauge error {worst:.3e} Pa; |a_w| = {:.1} m/s^2 at t = {} s",
         a_w.length(),

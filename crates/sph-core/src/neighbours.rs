@@ -41,6 +41,10 @@ pub struct NeighbourGrid<V: Vector> {
     radius: f64,
     domain: Option<(V, V)>,
     outside: usize,
+    /// Whether every position of the last build lies within the period along each periodic
+    /// axis (its cell before wrapping is its cell): not so for a particle that drifted across
+    /// the seam and is not wrapped yet (the leapfrog's drift comes before the wrap).
+    in_period: bool,
 }
 
 /// Most cells a grid may have per particle before its cells are enlarged.
@@ -65,6 +69,7 @@ impl<V: Vector> NeighbourGrid<V> {
             radius,
             domain,
             outside: 0,
+            in_period: false,
         }
     }
 
@@ -123,6 +128,7 @@ impl<V: Vector> NeighbourGrid<V> {
         let (mut lo, mut hi, outside) = self.bounds(pos);
         self.outside = outside;
         let per = self.periodicity;
+        let (first, last) = (lo, hi);
         if let Some((dmin, dmax)) = self.domain {
             lo = lo.max(dmin);
             hi = hi.min(dmax);
@@ -178,6 +184,9 @@ impl<V: Vector> NeighbourGrid<V> {
                 .ceil()
                 .max(1.0) as usize;
         }
+        self.in_period = (0..V::DIM).all(|a| {
+            !per.is_periodic(a) || (self.in_period_at(a, first) && self.in_period_at(a, last))
+        });
         let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
         self.cell_of.resize(n, 0);
         let mut cell_of = std::mem::take(&mut self.cell_of);
@@ -277,6 +286,14 @@ impl<V: Vector> NeighbourGrid<V> {
                 .count()
         };
         (lo, hi, outside)
+    }
+
+    /// Whether `x` lies within the period along the periodic axis `a`: its cell there
+    /// before wrapping is one of the period's (false for NaN).
+    #[inline(always)]
+    fn in_period_at(&self, a: usize, x: V) -> bool {
+        let f = (x.get(a) - self.origin.get(a)) * self.inv_cell[a];
+        f >= 0.0 && f < self.dims[a] as f64
     }
 
     #[inline(always)]
@@ -460,7 +477,8 @@ impl<V: Vector> NeighbourGrid<V> {
     /// distinct neighbouring cells in increasing index order (fewer when a period holds few
     /// cells).
     ///
-    /// Where every periodic axis holds at least `2 reach + 1` cells, each neighbouring cell is
+    /// Where every periodic axis holds at least `2 reach + 1` cells and every position (of
+    /// the build, and `x_a`) lies within the period, each neighbouring cell is
     /// reached at one offset from `a`'s cell, so one image shift serves all its particles: the
     /// pair vector is `x_a - x_b` plus the cell's shift (`+L` on the axes where the cell was
     /// reached by wrapping below the period, `-L` above), the very operation
@@ -520,7 +538,9 @@ impl<V: Vector> NeighbourGrid<V> {
         let (xs, nx, x_once) = axis_cells(0);
         let (ys, ny, y_once) = axis_cells(1);
         let (zs, nz, z_once) = axis_cells(2);
-        if !(x_once && y_once && z_once) {
+        let within = self.in_period
+            && (0..V::DIM).all(|axis| !per.is_periodic(axis) || self.in_period_at(axis, x_a));
+        if !(x_once && y_once && z_once && within) {
             for &(cz, _) in &zs[..nz] {
                 for &(cy, _) in &ys[..ny] {
                     for &(cx, _) in &xs[..nx] {
@@ -1069,6 +1089,53 @@ mod tests {
             got.dedup();
             prop_assert_eq!(n, got.len(), "a pair visited twice");
             prop_assert_eq!(got, brute_periodic(&pos, radius, &g.periodicity()));
+        }
+    }
+
+    proptest! {
+        /// Positions a little outside the period (a particle that drifted across the seam and
+        /// is not wrapped yet, a probe or ghost node past the period's end) find what the
+        /// nearest image finds, to the bit, as particles of the build and as query points.
+        #[test]
+        fn positions_just_outside_the_period_find_the_nearest_image_neighbours(
+            pts in prop::collection::vec([-0.05f64..1.05, -0.05f64..0.65, -0.05f64..0.95], 0..120),
+            wrapped in any::<bool>(),
+            query in [-0.05f64..1.05, -0.05f64..0.65, -0.05f64..0.95],
+            radius in 0.05f64..0.3,
+            axes in prop::array::uniform3(any::<bool>()),
+        ) {
+            let max = [1.0, 0.6, 0.9];
+            let mut g = NeighbourGrid::new(radius, Some((DVec3::ZERO, DVec3::from_array(max))));
+            for a in (0..3).filter(|a| axes[*a] && max[*a] >= 2.0 * radius) {
+                g.set_periodic(a, 0.0, max[a]);
+            }
+            let per = g.periodicity();
+            // Either the cloud itself strays past the seams, or only the query point does.
+            let pos: Vec<DVec3> = pts
+                .iter()
+                .map(|p| DVec3::from_array(*p))
+                .map(|x| if wrapped { per.wrap(x) } else { x })
+                .collect();
+            g.build(&pos);
+            let mut got = vec![];
+            for a in 0..pos.len() {
+                g.for_each_neighbour(&pos, a, |b, r, _| {
+                    got.push((a, b, r.to_array().map(f64::to_bits)));
+                });
+            }
+            got.sort();
+            prop_assert_eq!(got, brute_periodic(&pos, radius, &per));
+            let x = DVec3::from_array(query);
+            let mut near = vec![];
+            g.for_each_near(&pos, usize::MAX, x, |b, r, _| near.push((b, r.to_array().map(f64::to_bits))));
+            near.sort();
+            let mut brute: Vec<_> = (0..pos.len())
+                .map(|b| (b, per.nearest(x - pos[b])))
+                .filter(|(_, r)| r.length_squared() < radius * radius)
+                .map(|(b, r)| (b, r.to_array().map(f64::to_bits)))
+                .collect();
+            brute.sort();
+            prop_assert_eq!(near, brute);
         }
     }
 

@@ -21,7 +21,7 @@
 //! wall, `g - a_w(t)` in place of `g`, as the generalised walls carry the pressure into an
 //! accelerating wall (Adami et al. 2012, eq. 27): in water moving with a shaken wall the
 //! reading is then the pressure of that water at the face (without `a_w` it would be off by
-//! up to `rho |a_w| 2h`).
+//! up to `rho |a_w|` times the kernel's support radius).
 
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
