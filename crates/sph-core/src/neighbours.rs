@@ -1064,6 +1064,33 @@ mod tests {
         out
     }
 
+    /// A grid over the box (1, 0.6, 0.9) with the chosen axes periodic (those at least twice
+    /// `radius` long).
+    fn periodic_grid(radius: f64, axes: [bool; 3]) -> NeighbourGrid<DVec3> {
+        let max = [1.0, 0.6, 0.9];
+        let mut g = NeighbourGrid::new(radius, Some((DVec3::ZERO, DVec3::from_array(max))));
+        for a in (0..3).filter(|a| axes[*a] && max[*a] >= 2.0 * radius) {
+            g.set_periodic(a, 0.0, max[a]);
+        }
+        g
+    }
+
+    /// Every pair the grid built on `pos` finds, with the bits of its pair vector, sorted.
+    fn periodic_pairs(
+        g: &mut NeighbourGrid<DVec3>,
+        pos: &[DVec3],
+    ) -> Vec<(usize, usize, [u64; 3])> {
+        g.build(pos);
+        let mut got = vec![];
+        for a in 0..pos.len() {
+            g.for_each_neighbour(pos, a, |b, r, _| {
+                got.push((a, b, r.to_array().map(f64::to_bits)));
+            });
+        }
+        got.sort();
+        got
+    }
+
     proptest! {
         #[test]
         fn periodic_neighbours_are_found_across_the_seam(
@@ -1072,19 +1099,8 @@ mod tests {
             axes in prop::array::uniform3(any::<bool>()),
         ) {
             let pos: Vec<DVec3> = pts.iter().map(|p| DVec3::from_array(*p)).collect();
-            let max = [1.0, 0.6, 0.9];
-            let mut g = NeighbourGrid::new(radius, Some((DVec3::ZERO, DVec3::from_array(max))));
-            for a in (0..3).filter(|a| axes[*a] && max[*a] >= 2.0 * radius) {
-                g.set_periodic(a, 0.0, max[a]);
-            }
-            g.build(&pos);
-            let mut got = vec![];
-            for a in 0..pos.len() {
-                g.for_each_neighbour(&pos, a, |b, r, _| {
-                    got.push((a, b, r.to_array().map(f64::to_bits)));
-                });
-            }
-            got.sort();
+            let mut g = periodic_grid(radius, axes);
+            let mut got = periodic_pairs(&mut g, &pos);
             let n = got.len();
             got.dedup();
             prop_assert_eq!(n, got.len(), "a pair visited twice");
@@ -1104,11 +1120,7 @@ mod tests {
             radius in 0.05f64..0.3,
             axes in prop::array::uniform3(any::<bool>()),
         ) {
-            let max = [1.0, 0.6, 0.9];
-            let mut g = NeighbourGrid::new(radius, Some((DVec3::ZERO, DVec3::from_array(max))));
-            for a in (0..3).filter(|a| axes[*a] && max[*a] >= 2.0 * radius) {
-                g.set_periodic(a, 0.0, max[a]);
-            }
+            let mut g = periodic_grid(radius, axes);
             let per = g.periodicity();
             // Either the cloud itself strays past the seams, or only the query point does.
             let pos: Vec<DVec3> = pts
@@ -1116,15 +1128,7 @@ mod tests {
                 .map(|p| DVec3::from_array(*p))
                 .map(|x| if wrapped { per.wrap(x) } else { x })
                 .collect();
-            g.build(&pos);
-            let mut got = vec![];
-            for a in 0..pos.len() {
-                g.for_each_neighbour(&pos, a, |b, r, _| {
-                    got.push((a, b, r.to_array().map(f64::to_bits)));
-                });
-            }
-            got.sort();
-            prop_assert_eq!(got, brute_periodic(&pos, radius, &per));
+            prop_assert_eq!(periodic_pairs(&mut g, &pos), brute_periodic(&pos, radius, &per));
             let x = DVec3::from_array(query);
             let mut near = vec![];
             g.for_each_near(&pos, usize::MAX, x, |b, r, _| near.push((b, r.to_array().map(f64::to_bits))));
